@@ -58,7 +58,7 @@ class EquilibriumSystem:
         self.n_solves = 0
         # slipping contacts: key -> (u column dense, v column sparse); z columns of A^-1 U
         self._keys: list = []
-        self._slip_u = np.zeros((self.n, 0))
+        self._slip_u = sp.csc_matrix((self.n, 0))
         self._slip_v = sp.csc_matrix((self.n, 0))
         self._slip_z = np.zeros((self.n, 0))
         self._z_valid = np.zeros(0, dtype=bool)
@@ -87,26 +87,22 @@ class EquilibriumSystem:
         self._pending = []
         self._capacitance = None
 
-    def set_slip(self, keys, u_columns: np.ndarray, v_columns: sp.spmatrix) -> None:
+    def set_slip(self, keys, u_columns: sp.spmatrix, v_columns: sp.spmatrix) -> None:
         """Set the non-symmetric term ``U V^T``: one (u, v) column pair per key.
 
-        Columns of keys already present with the same u column keep their ``A^-1 u``.
+        A key identifies its u column (equal keys, equal columns): columns of keys already
+        present keep their ``A^-1 u``.
         """
-        u_columns = np.asarray(u_columns, dtype=float).reshape(self.n, -1)
         old = {key: k for k, key in enumerate(self._keys)}
-        z = np.zeros_like(u_columns)
+        keep = [(k, old[key]) for k, key in enumerate(keys) if key in old]
+        z = np.zeros((self.n, len(keys)))
         valid = np.zeros(len(keys), dtype=bool)
-        for k, key in enumerate(keys):
-            j = old.get(key)
-            if (
-                j is not None
-                and self._z_valid[j]
-                and np.array_equal(self._slip_u[:, j], u_columns[:, k])
-            ):
-                z[:, k] = self._slip_z[:, j]
-                valid[k] = True
+        if keep:
+            new_index, old_index = (np.array(index) for index in zip(*keep, strict=True))
+            valid[new_index] = self._z_valid[old_index]
+            z[:, new_index] = self._slip_z[:, old_index]
         self._keys = list(keys)
-        self._slip_u, self._slip_v = u_columns, sp.csc_matrix(v_columns)
+        self._slip_u, self._slip_v = sp.csc_matrix(u_columns), sp.csc_matrix(v_columns)
         self._slip_z, self._z_valid = z, valid
         if not valid.any():
             self._pending = []
@@ -126,7 +122,7 @@ class EquilibriumSystem:
         if pending is not None:
             columns.append(pending.toarray())
         if stale.size:
-            columns.append(self._slip_u[:, stale])
+            columns.append(self._slip_u[:, stale].toarray())
         solution = np.asarray(self.factor.solve(np.hstack(columns))).reshape(self.n, -1)
         self.n_solves += 1
         x = solution[:, :n_rhs]
@@ -136,10 +132,13 @@ class EquilibriumSystem:
             width = pending.shape[1]
             solved = solution[:, offset : offset + width]
             signs = np.concatenate([np.full(c.shape[1], s) for c, s in self._pending])
-            valid = np.flatnonzero(self._z_valid)
-            self._slip_z[:, valid] -= solved @ (
-                signs[:, None] * (pending.T @ self._slip_z[:, valid])
-            )
+            if self._z_valid.all():
+                self._slip_z -= solved @ (signs[:, None] * (pending.T @ self._slip_z))
+            else:
+                valid = np.flatnonzero(self._z_valid)
+                self._slip_z[:, valid] -= solved @ (
+                    signs[:, None] * (pending.T @ self._slip_z[:, valid])
+                )
             offset += width
             self._pending = []
         if stale.size:

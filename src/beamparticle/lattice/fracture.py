@@ -49,6 +49,8 @@ __all__ = ["Stage", "FractureSolver", "FractureResult", "EVENT_KINDS"]
 logger = logging.getLogger(__name__)
 
 _MAX_FLIPS = 12  # state changes of one contact point at one load before it is held
+# consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
+# times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
 
 
@@ -205,7 +207,7 @@ class FractureSolver:
                 changes = self._contact_changes(state, lam)
                 if changes is not None:
                     iterations += 1
-                    if iterations > _MAX_CONTACT_ITERATIONS:
+                    if iterations > _MAX_CONTACT_ITERATIONS + _MAX_FLIPS * len(self.contacts):
                         self.stop_reason = "contact states did not converge"
                         return False
                     if iterations > 2:  # one point at a time (Murty least index)
@@ -220,6 +222,7 @@ class FractureSolver:
                             changes.slip_sign,
                             changes.plastic_slip,
                         ),
+                        complete=state.complete,
                     )
                     continue
                 iterations = 0
@@ -229,7 +232,7 @@ class FractureSolver:
                     if pending_release is not None:
                         self.released += pending_release - energy
                     pending_release = energy
-                    self._record("break", state, lam, critical)
+                    self._record("break", state, lam, critical, energy=energy)
                     state = self._guarded(state, lam, partial(self._break, critical))
                     task.update(
                         None,
@@ -288,8 +291,11 @@ class FractureSolver:
             self._stage_fields[stage.name] = (self.u.copy(), self.intact.copy())
             task.close()
 
-    def _guarded(self, state: State, lam: float, change) -> State:
+    def _guarded(self, state: State, lam: float, change, *, complete: bool = False) -> State:
         """Apply `change` (or complete the state if None) and solve; hold loose pieces.
+
+        With `complete` the new state is solved with its rates (one solve of all columns),
+        otherwise at the current load only.
 
         A singular system after a break or contact change means a piece came loose: it is
         held in place and the state solved afresh; if the loose part is too large the
@@ -300,7 +306,7 @@ class FractureSolver:
             if change is None:
                 return system.complete(lam)
             change()
-            return system.solve_at(lam)
+            return system.solve_complete() if complete else system.solve_at(lam)
         except SingularMatrixError:
             loose = np.setdiff1d(loose_cells(self.network, system.prescribed), self.released_cells)
             total = len(self.released_cells) + loose.size
@@ -321,15 +327,14 @@ class FractureSolver:
 
     # ------------------------------------------------------------------ beams
     def _most_critical(self, state: State, lam: float) -> int | None:
-        """The intact beam with the largest failure index, if that index is at least 1."""
-        intact = np.flatnonzero(self.intact)
-        if intact.size == 0:
-            return None
+        """The intact beam with the largest failure index, if that index is at least 1.
+
+        Broken beams carry no force, so their index is zero: no need to leave them out.
+        """
         strain, rotation = self.network.beam_measures(state.forces_a, state.forces_b)
-        index = self.criterion.subset(intact).index(
-            at(strain, lam)[intact], at(rotation, lam)[intact]
-        )
-        return int(intact[np.argmax(index)]) if index.max() >= 1.0 else None
+        index = self.criterion.index(at(strain, lam), at(rotation, lam))
+        beam = int(np.argmax(index))
+        return beam if index[beam] >= 1.0 and self.intact[beam] else None
 
     def _break(self, beam: int) -> None:
         self.broken_order.append(beam)
@@ -380,14 +385,11 @@ class FractureSolver:
         """Return ``(lam_next, kind)`` of the next event after `lam`."""
         stage = self._stage
         best = (stage.end, "end")
+        # broken beams carry no force: they never reach the threshold
         strain, rotation = self.network.beam_measures(state.forces_a, state.forces_b)
-        intact = np.flatnonzero(self.intact)
-        if intact.size:
-            found = self.criterion.first_crossing(
-                strain, rotation, lam, best[0], candidates=intact
-            )
-            if found is not None:
-                best = (found[0], "break")
+        found = self.criterion.first_crossing(strain, rotation, lam, best[0])
+        if found is not None:
+            best = (found[0], "break")
         c = self.contacts
         if len(c):
             values = state.contact_values()
@@ -442,8 +444,10 @@ class FractureSolver:
             self.friction += float(np.sum((t_a + middle * t_b) * rate)) * span
 
     # ------------------------------------------------------------------ records
-    def _record(self, kind: str, state: State, lam: float, beam: int = -1) -> None:
+    def _record(self, kind: str, state: State, lam: float, beam: int = -1, *, energy=None) -> None:
         u = state.u(lam)
+        if energy is None:
+            energy = self.network.stored_energy(state.forces(lam))
         system = self._system
         self.records.append(
             (
@@ -456,7 +460,7 @@ class FractureSolver:
                 beam,
                 self.work_external,
                 self.work_eigen,
-                self.network.stored_energy(state.forces(lam)),
+                energy,
                 self.released,
                 self.friction,
             )

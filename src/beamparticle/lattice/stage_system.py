@@ -13,7 +13,9 @@ old state, leave a residual for the new one equal to the (local) force change of
 springs; it is accumulated, and one solve of it updates the solutions:
 ``u' = u - K'^-1 r``. During a cascade of breaks at fixed load only the combination at
 that load is solved (:meth:`StageSystem.solve_at`, one right-hand side);
-:meth:`StageSystem.complete` then solves the rate. A solve from scratch every
+:meth:`StageSystem.complete` then solves the rate. A change at a complete state
+that needs the rates next (a contact switch) solves every column at once
+(:meth:`StageSystem.solve_complete`). A solve from scratch every
 `resync_every` updates keeps round-off from accumulating.
 """
 
@@ -64,6 +66,8 @@ class State:
         return self.forces_a[name], self.forces_b[name]
 
     def forces(self, lam: float) -> dict:
+        if not self.complete:
+            return self.forces_a
         return {k: self.forces_a[k] + lam * self.forces_b[k] for k in self.forces_a}
 
     def contact_values(self) -> dict:
@@ -188,7 +192,9 @@ class StageSystem:
             c.tangential_rows[slip], -c.slip_sign[slip] * mu * c.normal_stiffness[slip]
         )
         v_cols = self._free_columns(c.normal_rows[slip], np.ones(len(slip)))
-        self._system.set_slip(c.ids[slip].tolist(), u_cols.toarray(), v_cols)
+        # a slipping point's u column is set by its id and slip direction
+        keys = list(zip(c.ids[slip].tolist(), c.slip_sign[slip].tolist(), strict=True))
+        self._system.set_slip(keys, u_cols, v_cols)
 
     # ------------------------------------------------------------------ solutions
     def _column_loads(self):
@@ -198,7 +204,7 @@ class StageSystem:
     def solve_full(self) -> State:
         """Return the complete solution of the current state, solved from scratch."""
         N, p, free = self.n_dofs, self.prescribed, self.free
-        raw = np.zeros((N, 3))
+        raw = np.zeros((N, 3), order="F")  # columns contiguous: each is a displacement
         raw[p, 0] = self.prescribed_start
         raw[p, 1] = self.prescribed_rate
         rhs = np.zeros((len(free), 3))
@@ -209,7 +215,7 @@ class StageSystem:
         columns = [0, 1, 2] if self.stage.control is not None else [0, 1]
         raw[np.ix_(free, columns)] = self._system.solve(rhs[:, columns])
         self._raw = raw
-        self._pending = np.zeros((N, 3))
+        self._pending = np.zeros((N, 3), order="F")
         self._updates = 0
         self._partial = None
         return self._finish(raw)
@@ -218,7 +224,7 @@ class StageSystem:
         """Return the state after the recorded changes, solved at load `lam` only."""
         self._updates += 1
         free, control = self.free, self.stage.control
-        columns = [self._pending[free, 0] + lam * self._pending[free, 1]]
+        columns = [(self._pending[:, 0] + lam * self._pending[:, 1])[free]]
         if control is not None:
             columns.append(self._pending[free, 2])
         solution = self._system.solve(np.column_stack(columns))
@@ -236,17 +242,17 @@ class StageSystem:
             raise SingularMatrixError("solution is not finite (a free mechanism)")
         self._partial = (lam, at_load, pattern_response)
         forces = self.network.forces(u, self.eta_start + lam * self.eta_rate)
-        zeros = {k: np.zeros_like(v) for k, v in forces.items()}
+        zeros = {k: np.broadcast_to(0.0, v.shape) for k, v in forces.items()}  # read-only
         reaction = self.reaction(forces) - load * self.pattern[self.prescribed]
         return State(
             u,
-            np.zeros_like(u),
+            np.broadcast_to(0.0, u.shape),
             load,
             0.0,
             forces,
             zeros,
             reaction,
-            np.zeros_like(reaction),
+            np.broadcast_to(0.0, reaction.shape),
             complete=False,
         )
 
@@ -258,13 +264,31 @@ class StageSystem:
         if partial_lam != lam:
             raise RuntimeError("completing a state solved at another load")
         free = self.free
-        raw = self._raw.copy()
+        raw = self._raw.copy(order="F")
         raw[free, 1] -= self._system.solve(self._pending[free, 1])
         raw[:, 0] = at_load - lam * raw[:, 1]
         if pattern_response is not None:
             raw[:, 2] = pattern_response
         self._raw = raw
-        self._pending = np.zeros_like(self._pending)
+        self._pending = np.zeros_like(self._pending, order="F")
+        self._partial = None
+        return self._finish(raw)
+
+    def solve_complete(self) -> State:
+        """Return the complete state after the recorded changes: all columns in one solve.
+
+        Cheaper than :meth:`solve_at` followed by :meth:`complete` when the rates are
+        needed next (a contact change decided at a complete state).
+        """
+        self._updates += 1
+        if self._updates > self.resync_every:
+            return self.solve_full()
+        columns = [0, 1, 2] if self.stage.control is not None else [0, 1]
+        rows = np.ix_(self.free, columns)
+        raw = self._raw.copy(order="F")
+        raw[rows] -= self._system.solve(self._pending[rows])
+        self._raw = raw
+        self._pending = np.zeros_like(self._pending, order="F")
         self._partial = None
         return self._finish(raw)
 
@@ -323,9 +347,13 @@ class StageSystem:
         return 0.0 if measure is None else float(np.asarray(measure) @ u)
 
     # ------------------------------------------------------------------ changes
+    def _rows_at_raw(self, rows: sp.spmatrix) -> np.ndarray:
+        """``rows @ raw`` column by column (the columns are contiguous: no copy of raw)."""
+        return np.column_stack([rows @ self._raw[:, k] for k in range(self._raw.shape[1])])
+
     def _add_residual(self, rows: sp.spmatrix, response, sign: float) -> None:
         """Record ``sign rows^T f`` with ``f = response(rows @ raw)``, (k, 3)."""
-        values = rows @ self._raw
+        values = self._rows_at_raw(rows)
         self._pending += sign * (sp.csr_matrix(rows).T @ response(values))
 
     def remove_beam(self, beam: int) -> None:
@@ -378,7 +406,7 @@ class StageSystem:
             idx = points[sel]
             if idx.size:
                 k, e, s = c.normal_stiffness[idx], c.eigen[idx], signs[sel]
-                normal_values = c.normal_rows[idx] @ self._raw
+                normal_values = self._rows_at_raw(c.normal_rows[idx])
                 force = -(s * mu * k)[:, None] * (normal_values - e[:, None] * etas)
                 self._pending += sgn * (c.tangential_rows[idx].T @ force)
 
