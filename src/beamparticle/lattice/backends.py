@@ -57,8 +57,12 @@ class Factorization(Protocol):
         """Return ``K^-1 rhs`` for a vector or a matrix of right-hand sides."""
         ...
 
-    def modify(self, columns: sp.spmatrix, sign: float) -> None:
-        """Change the matrix to ``K + sign * columns @ columns.T`` (sign = +1 or -1)."""
+    def modify(self, columns: sp.spmatrix, sign: float, *, definite: bool = False) -> None:
+        """Change the matrix to ``K + sign * columns @ columns.T`` (sign = +1 or -1).
+
+        A downdate is checked for loss of positive definiteness (SingularMatrixError),
+        unless the caller knows the result stays definite (`definite`).
+        """
         ...
 
 
@@ -98,10 +102,10 @@ class _CholmodFactorization:
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         return self._factor.solve_A(np.asarray(rhs, dtype=float))
 
-    def modify(self, columns: sp.spmatrix, sign: float) -> None:
+    def modify(self, columns: sp.spmatrix, sign: float, *, definite: bool = False) -> None:
         # scikit-sparse 0.4 applies the fill-reducing permutation to `columns` itself.
         self._factor.update_inplace(sp.csc_matrix(columns), subtract=sign < 0)
-        if sign < 0:
+        if sign < 0 and not definite:
             self._check()
 
 
@@ -183,7 +187,7 @@ class _WoodburyFactorization:
 
         return la.lu_solve(self._capacitance, b)
 
-    def modify(self, columns: sp.spmatrix, sign: float) -> None:
+    def modify(self, columns: sp.spmatrix, sign: float, *, definite: bool = False) -> None:
         import scipy.linalg as la
 
         columns = sp.csc_matrix(columns, dtype=float)

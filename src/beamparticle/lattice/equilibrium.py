@@ -30,6 +30,8 @@ __all__ = ["EquilibriumSystem"]
 
 logger = logging.getLogger(__name__)
 
+_MAX_CHAIN = 20  # incremental solutions in a row (see EquilibriumSystem._increment)
+
 
 class EquilibriumSystem:
     """Factorised ``A + U V^T`` on the free DOFs, with low-rank changes of ``A``.
@@ -64,16 +66,20 @@ class EquilibriumSystem:
         self._z_valid = np.zeros(0, dtype=bool)
         self._pending = []  # (columns, sign) changes of A since Z was last valid
         self._capacitance = None
+        self._last = None  # (rhs, A^-1 rhs, chain length) of the last solve
 
-    def modify(self, columns: sp.spmatrix, sign: float) -> None:
-        """Add (sign +1) or remove (-1) ``columns columns^T`` to ``A``."""
+    def modify(self, columns: sp.spmatrix, sign: float, *, definite: bool = False) -> None:
+        """Add (sign +1) or remove (-1) ``columns columns^T`` to ``A``.
+
+        `definite`: the caller knows a removal leaves ``A`` positive definite (no check).
+        """
         if columns.shape[1] == 0:
             return
         self.modified_columns += columns.shape[1]
         if self.assemble is not None and self.modified_columns > self.refactor_after:
             self.refactorize()
             return
-        self.factor.modify(sp.csc_matrix(columns), sign)
+        self.factor.modify(sp.csc_matrix(columns), sign, definite=definite)
         if self._z_valid.any():
             self._pending.append((sp.csc_matrix(columns), float(sign)))
         self._capacitance = None
@@ -86,6 +92,7 @@ class EquilibriumSystem:
         self._z_valid[:] = False
         self._pending = []
         self._capacitance = None
+        self._last = None
 
     def set_slip(self, keys, u_columns: sp.spmatrix, v_columns: sp.spmatrix) -> None:
         """Set the non-symmetric term ``U V^T``: one (u, v) column pair per key.
@@ -111,13 +118,19 @@ class EquilibriumSystem:
     def solve(self, rhs: np.ndarray) -> np.ndarray:
         """Return the solution of ``(A + U V^T) x = rhs`` (vector or columns)."""
         rhs = np.asarray(rhs, dtype=float)
-        columns = [rhs.reshape(self.n, -1)]
-        n_rhs = columns[0].shape[1]
+        block = rhs.reshape(self.n, -1)
+        n_rhs = block.shape[1]
         pending = sp.hstack([c for c, _ in self._pending], format="csc") if self._pending else None
         if pending is not None and np.count_nonzero(self._z_valid) <= pending.shape[1]:
             # fewer slip columns than changed columns: solve the slip columns afresh
             self._z_valid[:] = False
             self._pending, pending = [], None
+        signs = None
+        if pending is not None:
+            signs = np.concatenate([np.full(c.shape[1], s) for c, s in self._pending])
+        increment = self._increment(block, pending)
+        # with an increment, A'^-1 rhs follows from A'^-1 C, solved for Z anyway
+        columns = [] if increment is not None else [block]
         stale = np.flatnonzero(~self._z_valid)
         if pending is not None:
             columns.append(pending.toarray())
@@ -125,13 +138,19 @@ class EquilibriumSystem:
             columns.append(self._slip_u[:, stale].toarray())
         solution = np.asarray(self.factor.solve(np.hstack(columns))).reshape(self.n, -1)
         self.n_solves += 1
-        x = solution[:, :n_rhs]
-        offset = n_rhs
+        if increment is None:
+            y, offset = solution[:, :n_rhs], n_rhs
+        else:
+            # r = r_last + C w:  A'^-1 r = y_last - W S C^T y_last + W w,  W = A'^-1 C
+            y_last = self._last[1]
+            solved = solution[:, : pending.shape[1]]
+            y, offset = y_last + solved @ (increment - signs[:, None] * (pending.T @ y_last)), 0
+        chain = self._last[2] + 1 if increment is not None else 0
+        self._last = (block.copy(), y.copy(), chain)
         if pending is not None:
             # Z' = Z - A'^-1 C S C^T Z for the columns that were valid
             width = pending.shape[1]
             solved = solution[:, offset : offset + width]
-            signs = np.concatenate([np.full(c.shape[1], s) for c, s in self._pending])
             if self._z_valid.all():
                 self._slip_z -= solved @ (signs[:, None] * (pending.T @ self._slip_z))
             else:
@@ -144,6 +163,7 @@ class EquilibriumSystem:
         if stale.size:
             self._slip_z[:, stale] = solution[:, offset : offset + stale.size]
             self._z_valid[stale] = True
+        x = y
         if self._keys:
             if self._capacitance is None:
                 capacitance = np.eye(len(self._keys)) + self._slip_v.T @ self._slip_z
@@ -152,8 +172,35 @@ class EquilibriumSystem:
                 if pivots.min() <= 1e-12 * max(pivots.max(), 1.0):
                     raise SingularMatrixError("slipping contacts make the system singular")
                 self._capacitance = (lu, piv)
-            correction = la.lu_solve(self._capacitance, self._slip_v.T @ x)
-            x = x - self._slip_z @ correction
+            correction = la.lu_solve(self._capacitance, self._slip_v.T @ y)
+            x = y - self._slip_z @ correction
         if not np.all(np.isfinite(x)):
             raise SingularMatrixError("solution is not finite (a free mechanism)")
         return x.reshape(rhs.shape)
+
+    def _increment(self, rhs: np.ndarray, pending: sp.csc_matrix | None) -> np.ndarray | None:
+        """Coefficients ``w`` with ``rhs = r_last + C w`` (C the columns changed since the
+        last solve), or None when the right-hand sides are not such an increment.
+
+        A break or a contact switch at a fixed load changes the right-hand sides by the
+        forces of the springs that switched, combinations of their columns: ``A'^-1 C``
+        is then all the new solve needs (up to `_MAX_CHAIN` times in a row, then the
+        right-hand sides are solved themselves, against round-off growth).
+        """
+        if pending is None or self._last is None:
+            return None
+        last_rhs, _, chain = self._last
+        if chain >= _MAX_CHAIN or last_rhs.shape != rhs.shape:
+            return None
+        delta = rhs - last_rhs
+        support = np.unique(pending.indices)
+        outside = delta.copy()
+        outside[support] = 0.0
+        if np.any(outside):
+            return None
+        local = pending[support].toarray()
+        w = np.linalg.lstsq(local, delta[support], rcond=None)[0]
+        scale = np.abs(rhs[support]).max(initial=0.0) + np.abs(last_rhs[support]).max(initial=0.0)
+        if np.abs(local @ w - delta[support]).max(initial=0.0) > 1e-13 * scale:
+            return None
+        return w

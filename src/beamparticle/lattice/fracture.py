@@ -331,8 +331,8 @@ class FractureSolver:
 
         Broken beams carry no force, so their index is zero: no need to leave them out.
         """
-        strain, rotation = self.network.beam_measures(state.forces_a, state.forces_b)
-        index = self.criterion.index(at(strain, lam), at(rotation, lam))
+        mode_forces = at(state.pair("beam"), lam) if state.complete else state.forces_a["beam"]
+        index = self.criterion.index(*self.network.beam_measures_of(mode_forces))
         beam = int(np.argmax(index))
         return beam if index[beam] >= 1.0 and self.intact[beam] else None
 

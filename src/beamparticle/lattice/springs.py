@@ -62,6 +62,8 @@ class SpringNetwork:
         self.tie_operator_t = sp.csr_matrix((n_dofs, 0))
         self.tie_stiffness = np.zeros(0)
         self.tie_offset = np.zeros(0)
+        self._per_force = None
+        self._incidence = None  # (cells, beams) incidence, built when first needed
 
     def remove_beams(self, beams, *, contact: bool) -> None:
         """Mark `beams` broken; their facets become (open) contact points if `contact`."""
@@ -70,6 +72,30 @@ class SpringNetwork:
         self.activity[(3 * beams[:, None] + np.arange(3)).ravel()] = 0.0
         if contact:
             self.contacts.add(self.contacts.potential.of_beams(beams))
+
+    def in_intact_triangle(self, beam: int) -> bool:
+        """Whether the two cells of `beam` have a common neighbour through intact beams.
+
+        Such a beam is no bridge of the graph of intact beams: breaking it cannot set a
+        piece loose (each beam ties all three DOFs of its cells), so the stiffness stays
+        positive definite.
+        """
+        if self._incidence is None:
+            cells = self.lattice.beam_cells
+            m = len(cells)
+            self._incidence = sp.csr_matrix(
+                (np.ones(2 * m), (cells.ravel(), np.repeat(np.arange(m), 2))),
+                shape=(self.lattice.n_cells, m),
+            )
+        cells = self.lattice.beam_cells
+        ends = []
+        for cell in cells[beam]:
+            beams = self._incidence.indices[
+                self._incidence.indptr[cell] : self._incidence.indptr[cell + 1]
+            ]
+            beams = beams[self.intact[beams] & (beams != beam)]
+            ends.append(cells[beams].sum(axis=1) - cell)
+        return bool(np.intersect1d(*ends).size)
 
     def add_ties(self, rows: sp.spmatrix, stiffness: np.ndarray, u: np.ndarray) -> None:
         """Connect tie springs, unstressed at the displacements `u`."""
@@ -157,9 +183,15 @@ class SpringNetwork:
         Returns ``((strain_a, strain_b), (rotation_a, rotation_b))`` (valid for intact
         beams only: the forces of broken ones are zero).
         """
-        length = self.lattice.beam_length
-        k = self.beam_stiffness
-        a, b = forces_a["beam"], forces_b["beam"]
-        strain = (a[0::3] / (k[0::3] * length), b[0::3] / (k[0::3] * length))
-        rotation = (-_SQRT2 * a[2::3] / k[2::3], -_SQRT2 * b[2::3] / k[2::3])
-        return strain, rotation
+        (strain_a, rotation_a), (strain_b, rotation_b) = (
+            self.beam_measures_of(forces["beam"]) for forces in (forces_a, forces_b)
+        )
+        return (strain_a, strain_b), (rotation_a, rotation_b)
+
+    def beam_measures_of(self, mode_forces: np.ndarray):
+        """Mechanical strain ``N / (k_0 l)`` and relative rotation ``-sqrt2 M_a / k_2``
+        of the beams from their (3 m,) mode forces."""
+        if self._per_force is None:
+            k = self.beam_stiffness
+            self._per_force = (1.0 / (k[0::3] * self.lattice.beam_length), -_SQRT2 / k[2::3])
+        return mode_forces[0::3] * self._per_force[0], mode_forces[2::3] * self._per_force[1]

@@ -353,8 +353,12 @@ class StageSystem:
 
     def _add_residual(self, rows: sp.spmatrix, response, sign: float) -> None:
         """Record ``sign rows^T f`` with ``f = response(rows @ raw)``, (k, 3)."""
-        values = self._rows_at_raw(rows)
-        self._pending += sign * (sp.csr_matrix(rows).T @ response(values))
+        self._scatter(rows, sign * response(self._rows_at_raw(rows)))
+
+    def _scatter(self, rows: sp.spmatrix, forces: np.ndarray) -> None:
+        """Add ``rows^T forces`` to the pending residual, touching only the rows' DOFs."""
+        coo = sp.coo_matrix(rows)
+        np.add.at(self._pending, coo.col, coo.data[:, None] * forces[coo.row])
 
     def remove_beam(self, beam: int) -> None:
         """Break `beam`: a rank-3 downdate; its facet becomes an open contact."""
@@ -364,8 +368,10 @@ class StageSystem:
         stiffness, eigen = network.beam_stiffness[modes], network.beam_eigen[modes]
         etas = np.array([eta for eta, _ in self._column_loads()])
         self._add_residual(rows, lambda q: stiffness[:, None] * (q - eigen[:, None] * etas), -1.0)
+        # a beam of a triangle of intact beams is no bridge: the stiffness stays definite
+        definite = network.in_intact_triangle(beam)
         network.remove_beams([beam], contact=True)
-        self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0)
+        self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
 
     def switch_contacts(
         self, points: np.ndarray, new: np.ndarray, sign=None, new_plastic_slip=None
@@ -408,7 +414,7 @@ class StageSystem:
                 k, e, s = c.normal_stiffness[idx], c.eigen[idx], signs[sel]
                 normal_values = self._rows_at_raw(c.normal_rows[idx])
                 force = -(s * mu * k)[:, None] * (normal_values - e[:, None] * etas)
-                self._pending += sgn * (c.tangential_rows[idx].T @ force)
+                self._scatter(c.tangential_rows[idx], sgn * force)
 
         same_slip = new_slip == old_slip
         same_sign = new_sign == old_sign
