@@ -194,10 +194,8 @@ class EquilibriumSystem:
             return None
         delta = rhs - last_rhs
         support = np.unique(pending.indices)
-        outside = delta.copy()
-        outside[support] = 0.0
-        if np.any(outside):
-            return None
+        if np.count_nonzero(delta) != np.count_nonzero(delta[support]):
+            return None  # the right-hand sides changed outside the changed columns
         local = pending[support].toarray()
         w = np.linalg.lstsq(local, delta[support], rcond=None)[0]
         scale = np.abs(rhs[support]).max(initial=0.0) + np.abs(last_rhs[support]).max(initial=0.0)

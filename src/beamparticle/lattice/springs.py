@@ -58,6 +58,7 @@ class SpringNetwork:
         )
         self.intact = np.ones(m, dtype=bool)
         self.activity = np.ones(3 * m)
+        self._active_stiffness = self.beam_stiffness.copy()  # zero for broken beams
         self.tie_operator = sp.csr_matrix((0, n_dofs))
         self.tie_operator_t = sp.csr_matrix((n_dofs, 0))
         self.tie_stiffness = np.zeros(0)
@@ -69,7 +70,9 @@ class SpringNetwork:
         """Mark `beams` broken; their facets become (open) contact points if `contact`."""
         beams = np.atleast_1d(np.asarray(beams, dtype=np.int64))
         self.intact[beams] = False
-        self.activity[(3 * beams[:, None] + np.arange(3)).ravel()] = 0.0
+        modes = (3 * beams[:, None] + np.arange(3)).ravel()
+        self.activity[modes] = 0.0
+        self._active_stiffness[modes] = 0.0
         if contact:
             self.contacts.add(self.contacts.potential.of_beams(beams))
 
@@ -113,8 +116,10 @@ class SpringNetwork:
         force, the ``gap`` and the ``slide`` (m). Without `offsets` the references (tie
         lengths, plastic slips) are left out: the response to a load increment.
         """
-        beam = self.beam_stiffness * (self.beam_operator @ u - eta * self.beam_eigen)
-        beam *= self.activity
+        beam = self.beam_operator @ u
+        if eta:
+            beam -= eta * self.beam_eigen
+        beam *= self._active_stiffness
         tie = self.tie_stiffness * (self.tie_operator @ u - (self.tie_offset if offsets else 0.0))
         c = self.contacts
         gap = c.normal_rows @ u - eta * c.eigen
