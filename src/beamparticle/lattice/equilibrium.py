@@ -22,6 +22,7 @@ import logging
 
 import numpy as np
 import scipy.linalg as la
+import scipy.linalg.blas as blas
 import scipy.sparse as sp
 
 from beamparticle.lattice.backends import Backend, SingularMatrixError
@@ -62,7 +63,8 @@ class EquilibriumSystem:
         self._keys: list = []
         self._slip_u = sp.csc_matrix((self.n, 0))
         self._slip_v = sp.csc_matrix((self.n, 0))
-        self._slip_z = np.zeros((self.n, 0))
+        self._v_rows, self._v_local = np.zeros(0, dtype=np.int64), np.zeros((0, 0))
+        self._slip_z = np.zeros((self.n, 0), order="F")
         self._z_valid = np.zeros(0, dtype=bool)
         self._pending = []  # (columns, sign) changes of A since Z was last valid
         self._capacitance = None
@@ -102,7 +104,7 @@ class EquilibriumSystem:
         """
         old = {key: k for k, key in enumerate(self._keys)}
         keep = [(k, old[key]) for k, key in enumerate(keys) if key in old]
-        z = np.zeros((self.n, len(keys)))
+        z = np.zeros((self.n, len(keys)), order="F")  # updated in place by BLAS
         valid = np.zeros(len(keys), dtype=bool)
         if keep:
             new_index, old_index = (np.array(index) for index in zip(*keep, strict=True))
@@ -110,6 +112,9 @@ class EquilibriumSystem:
             z[:, new_index] = self._slip_z[:, old_index]
         self._keys = list(keys)
         self._slip_u, self._slip_v = sp.csc_matrix(u_columns), sp.csc_matrix(v_columns)
+        # V is local (the slipping points' cells): V^T Z needs the rows of Z there only
+        self._v_rows = np.unique(self._slip_v.indices)
+        self._v_local = self._slip_v[self._v_rows].toarray()
         self._slip_z, self._z_valid = z, valid
         if not valid.any():
             self._pending = []
@@ -144,7 +149,8 @@ class EquilibriumSystem:
             # r = r_last + C w:  A'^-1 r = y_last - W S C^T y_last + W w,  W = A'^-1 C
             y_last = self._last[1]
             solved = solution[:, : pending.shape[1]]
-            y, offset = y_last + solved @ (increment - signs[:, None] * (pending.T @ y_last)), 0
+            coefficients = increment - signs[:, None] * _local_transpose_product(pending, y_last)
+            y, offset = y_last + solved @ coefficients, 0
         chain = self._last[2] + 1 if increment is not None else 0
         self._last = (block.copy(), y.copy(), chain)
         if pending is not None:
@@ -152,11 +158,14 @@ class EquilibriumSystem:
             width = pending.shape[1]
             solved = solution[:, offset : offset + width]
             if self._z_valid.all():
-                self._slip_z -= solved @ (signs[:, None] * (pending.T @ self._slip_z))
+                coefficients = signs[:, None] * _local_transpose_product(pending, self._slip_z)
+                self._slip_z = blas.dgemm(
+                    -1.0, solved, coefficients, 1.0, self._slip_z, overwrite_c=True
+                )
             else:
                 valid = np.flatnonzero(self._z_valid)
                 self._slip_z[:, valid] -= solved @ (
-                    signs[:, None] * (pending.T @ self._slip_z[:, valid])
+                    signs[:, None] * _local_transpose_product(pending, self._slip_z[:, valid])
                 )
             offset += width
             self._pending = []
@@ -166,14 +175,16 @@ class EquilibriumSystem:
         x = y
         if self._keys:
             if self._capacitance is None:
-                capacitance = np.eye(len(self._keys)) + self._slip_v.T @ self._slip_z
+                capacitance = (
+                    np.eye(len(self._keys)) + self._v_local.T @ self._slip_z[self._v_rows]
+                )
                 lu, piv = la.lu_factor(capacitance)
                 pivots = np.abs(np.diag(lu))
                 if pivots.min() <= 1e-12 * max(pivots.max(), 1.0):
                     raise SingularMatrixError("slipping contacts make the system singular")
                 self._capacitance = (lu, piv)
-            correction = la.lu_solve(self._capacitance, self._slip_v.T @ y)
-            x = y - self._slip_z @ correction
+            correction = la.lu_solve(self._capacitance, self._v_local.T @ y[self._v_rows])
+            x = blas.dgemm(-1.0, self._slip_z, correction, 1.0, np.asfortranarray(y))
         if not np.all(np.isfinite(x)):
             raise SingularMatrixError("solution is not finite (a free mechanism)")
         return x.reshape(rhs.shape)
@@ -202,3 +213,9 @@ class EquilibriumSystem:
         if np.abs(local @ w - delta[support]).max(initial=0.0) > 1e-13 * scale:
             return None
         return w
+
+
+def _local_transpose_product(columns: sp.csc_matrix, dense: np.ndarray) -> np.ndarray:
+    """``columns^T dense`` from the rows the few sparse columns touch (no copy of dense)."""
+    rows = np.unique(columns.indices)
+    return columns[rows].T.toarray() @ dense[rows]
