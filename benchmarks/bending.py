@@ -46,14 +46,15 @@ def _best(function, repeat: int) -> float:
     return float(np.median(times))
 
 
-def _time_solves(backend) -> list:
-    """Wrap the factorisations of `backend` to log (columns, seconds) of every solve."""
-    log = []
+def _time_solves(backend) -> tuple[list, list]:
+    """Wrap the factorisations of `backend` to log (columns, seconds) of every solve and
+    the seconds of every low-rank modification."""
+    log, modifications = [], []
     factorize = backend.factorize
 
     def timed_factorize(matrix):
         factor = factorize(matrix)
-        solve = factor.solve
+        solve, modify = factor.solve, factor.modify
 
         def timed_solve(rhs):
             started = time.perf_counter()
@@ -63,10 +64,30 @@ def _time_solves(backend) -> list:
             )
             return x
 
-        factor.solve = timed_solve
+        def timed_modify(*args, **kwargs):
+            started = time.perf_counter()
+            modify(*args, **kwargs)
+            modifications.append(time.perf_counter() - started)
+
+        factor.solve, factor.modify = timed_solve, timed_modify
         return factor
 
     backend.factorize = timed_factorize
+    return log, modifications
+
+
+def _time_forces(network) -> list:
+    """Wrap the spring forces of `network` (``B u`` and the contacts') to log their seconds."""
+    log = []
+    forces = network.forces
+
+    def timed_forces(*args, **kwargs):
+        started = time.perf_counter()
+        result = forces(*args, **kwargs)
+        log.append(time.perf_counter() - started)
+        return result
+
+    network.forces = timed_forces
     return log
 
 
@@ -91,7 +112,7 @@ def main() -> None:
     setup = bending_setup(lattice, specimen, BendingConfig())
     stages = bending_stages(setup, BendingLoadingConfig(stop_force_fraction=0.1), shrinkage=False)
     backend = get_backend(args.backend)
-    solve_log = _time_solves(backend)
+    solve_log, modify_log = _time_solves(backend)
     solver = FractureSolver(
         lattice,
         FailureCriterion(1.2e-4, 2e-3),
@@ -99,6 +120,7 @@ def main() -> None:
         n_dofs=setup.n_dofs,
         backend=backend,
     )
+    force_log = _time_forces(solver.network)
     setup_times = []
     start_stage = solver._start_stage
 
@@ -113,6 +135,7 @@ def main() -> None:
     result = solver.run(stages)
     run_time = time.perf_counter() - started
     solve_log = list(solve_log)  # the solves of the run, not of the baselines below
+    force_log, modify_log = list(force_log), list(modify_log)
     events = len(result.force)
     setup_time = sum(setup_times)
     per_event = (run_time - setup_time) / events  # the event loop
@@ -159,6 +182,12 @@ def main() -> None:
             f"(median of {len(in_run)} one-column solves); time per event = "
             f"{per_event / typical:.2f} solves (target <= 3), {run_time / events / typical:.2f} "
             f"with the set-up; solving is {solving / per_event:.0%} of the event loop"
+        )
+        algebra = solving + (sum(modify_log) + sum(force_log)) / events
+        print(
+            f"solves, factor updates and spring forces take {algebra / typical:.2f} solves "
+            f"per event ({algebra * 1e3:.1f} ms); the rest, {(per_event - algebra) * 1e3:.1f} "
+            "ms, is book-keeping"
         )
     print(
         f"one solve in a tight loop (fresh factor of the final matrix, cache-hot) "

@@ -104,7 +104,8 @@ class _CholmodFactorization:
 
     def modify(self, columns: sp.spmatrix, sign: float, *, definite: bool = False) -> None:
         # scikit-sparse 0.4 applies the fill-reducing permutation to `columns` itself.
-        self._factor.update_inplace(sp.csc_matrix(columns), subtract=sign < 0)
+        columns = columns if sp.isspmatrix_csc(columns) else sp.csc_matrix(columns)
+        self._factor.update_inplace(columns, subtract=sign < 0)
         if sign < 0 and not definite:
             self._check()
 

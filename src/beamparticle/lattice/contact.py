@@ -131,8 +131,23 @@ class ContactSet:
         self.normal_stiffness = np.zeros(0)
         self.tangential_stiffness = np.zeros(0)
         self.eigen = np.zeros(0)
-        self.normal_rows = sp.csr_matrix((0, n_dofs))
-        self.tangential_rows = sp.csr_matrix((0, n_dofs))
+        self._rows = None  # (normal, tangential) rows of the existing points, when built
+
+    @property
+    def normal_rows(self) -> sp.csr_matrix:
+        """(points, N) rows giving ``n . Delta`` of each existing point."""
+        return self._operator_rows()[0]
+
+    @property
+    def tangential_rows(self) -> sp.csr_matrix:
+        """(points, N) rows giving ``t . Delta`` of each existing point."""
+        return self._operator_rows()[1]
+
+    def _operator_rows(self):
+        if self._rows is None:  # rebuilt once after points are added
+            p = self.potential
+            self._rows = (p.normal_operator[self.ids], p.tangential_operator[self.ids])
+        return self._rows
 
     @property
     def normal_rows_t(self):
@@ -161,8 +176,5 @@ class ContactSet:
             [self.tangential_stiffness, p.tangential_stiffness[ids]]
         )
         self.eigen = np.concatenate([self.eigen, self.potential_eigen[ids]])
-        self.normal_rows = sp.vstack([self.normal_rows, p.normal_operator[ids]], format="csr")
-        self.tangential_rows = sp.vstack(
-            [self.tangential_rows, p.tangential_operator[ids]], format="csr"
-        )
+        self._rows = None
         return np.arange(start, start + len(ids))

@@ -81,9 +81,10 @@ class EquilibriumSystem:
         if self.assemble is not None and self.modified_columns > self.refactor_after:
             self.refactorize()
             return
-        self.factor.modify(sp.csc_matrix(columns), sign, definite=definite)
+        columns = columns if sp.isspmatrix_csc(columns) else sp.csc_matrix(columns)
+        self.factor.modify(columns, sign, definite=definite)
         if self._z_valid.any():
-            self._pending.append((sp.csc_matrix(columns), float(sign)))
+            self._pending.append((columns, float(sign)))
         self._capacitance = None
 
     def refactorize(self) -> None:
@@ -141,7 +142,12 @@ class EquilibriumSystem:
             columns.append(pending.toarray())
         if stale.size:
             columns.append(self._slip_u[:, stale].toarray())
-        solution = np.asarray(self.factor.solve(np.hstack(columns))).reshape(self.n, -1)
+        stacked = np.empty((self.n, sum(c.shape[1] for c in columns)), order="F")
+        offset = 0
+        for column in columns:  # CHOLMOD takes the columns contiguous
+            stacked[:, offset : offset + column.shape[1]] = column
+            offset += column.shape[1]
+        solution = np.asarray(self.factor.solve(stacked)).reshape(self.n, -1)
         self.n_solves += 1
         if increment is None:
             y, offset = solution[:, :n_rhs], n_rhs

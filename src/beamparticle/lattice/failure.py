@@ -85,9 +85,18 @@ class FailureCriterion:
 
     def index(self, strain, rotation) -> np.ndarray:
         """Return the failure index ``P`` of beams with mechanical `strain` and `rotation`."""
-        tension = np.maximum(strain, 0.0) / self.critical_strain
-        bending = np.abs(rotation) / self.critical_rotation
-        return tension**self.strain_exponent + bending**self.rotation_exponent
+        tension = np.maximum(strain, 0.0)
+        tension /= self.critical_strain
+        bending = np.abs(rotation)
+        bending /= self.critical_rotation
+        if self.strain_exponent == 2.0:
+            tension *= tension
+        elif self.strain_exponent != 1.0:
+            tension **= self.strain_exponent
+        if self.rotation_exponent != 1.0:
+            bending **= self.rotation_exponent
+        tension += bending
+        return tension
 
     def first_crossing(
         self,

@@ -64,6 +64,7 @@ class SpringNetwork:
         self.tie_stiffness = np.zeros(0)
         self.tie_offset = np.zeros(0)
         self._per_force = None
+        self._compliance = None
         self._incidence = None  # (cells, beams) incidence, built when first needed
 
     def remove_beams(self, beams, *, contact: bool) -> None:
@@ -158,7 +159,10 @@ class SpringNetwork:
         A closed contact point stores ``N^2 / (2 k_n) + F_t^2 / (2 k_t)``, also while it
         slips (the elastic part of its slide).
         """
-        energy = 0.5 * np.sum(forces["beam"] ** 2 / self.beam_stiffness)
+        if self._compliance is None:
+            self._compliance = 1.0 / self.beam_stiffness
+        beam = forces["beam"]
+        energy = 0.5 * float(np.dot(beam * beam, self._compliance))
         if self.tie_stiffness.size:
             energy += 0.5 * np.sum(forces["tie"] ** 2 / self.tie_stiffness)
         c = self.contacts

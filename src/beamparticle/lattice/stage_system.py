@@ -145,6 +145,8 @@ class StageSystem:
 
     def _set_prescribed(self, dofs, start, rate) -> None:
         self.prescribed = np.asarray(dofs, dtype=np.int64)
+        self._prescribed_position = np.full(self.n_dofs, -1)
+        self._prescribed_position[self.prescribed] = np.arange(len(self.prescribed))
         free = np.ones(self.n_dofs, dtype=bool)
         free[self.prescribed] = False
         self.free = np.flatnonzero(free)
@@ -328,8 +330,22 @@ class StageSystem:
         """Internal forces at the prescribed DOFs (the reactions, before applied loads)."""
         beam_rows, tie_rows = self._reaction_rows
         c = self.network.contacts
-        contact = c.normal_rows_t @ forces["normal"] + c.tangential_rows_t @ forces["tangential"]
-        return beam_rows @ forces["beam"] + tie_rows @ forces["tie"] + contact[self.prescribed]
+        return (
+            beam_rows @ forces["beam"]
+            + tie_rows @ forces["tie"]
+            + self._at_prescribed(c.normal_rows, forces["normal"])
+            + self._at_prescribed(c.tangential_rows, forces["tangential"])
+        )
+
+    def _at_prescribed(self, rows: sp.csr_matrix, values: np.ndarray) -> np.ndarray:
+        """``(rows^T values)`` at the prescribed DOFs, from the few entries there."""
+        out = np.zeros(len(self.prescribed))
+        position = self._prescribed_position[rows.indices]
+        hit = np.flatnonzero(position >= 0)
+        if hit.size:
+            row = np.searchsorted(rows.indptr, hit, side="right") - 1
+            np.add.at(out, position[hit], rows.data[hit] * values[row])
+        return out
 
     # ------------------------------------------------------------------ measures
     def force(self, state: State, lam: float) -> float:
@@ -364,14 +380,27 @@ class StageSystem:
         """Break `beam`: a rank-3 downdate; its facet becomes an open contact."""
         network = self.network
         modes = slice(3 * beam, 3 * beam + 3)
-        rows = network.beam_operator[modes]
         stiffness, eigen = network.beam_stiffness[modes], network.beam_eigen[modes]
         etas = np.array([eta for eta, _ in self._column_loads()])
-        self._add_residual(rows, lambda q: stiffness[:, None] * (q - eigen[:, None] * etas), -1.0)
+        # the three rows of the beam's modes, read from the operator (no sparse slicing)
+        B = network.beam_operator
+        bounds = B.indptr[3 * beam : 3 * beam + 4]
+        mode = np.repeat(np.arange(3), np.diff(bounds))
+        dofs, data = B.indices[bounds[0] : bounds[3]], B.data[bounds[0] : bounds[3]]
+        values = np.zeros((3, self._raw.shape[1]))
+        np.add.at(values, mode, data[:, None] * self._raw[dofs])
+        forces = stiffness[:, None] * (values - eigen[:, None] * etas)
+        np.add.at(self._pending, dofs, -data[:, None] * forces[mode])
         # a beam of a triangle of intact beams is no bridge: the stiffness stays definite
         definite = network.in_intact_triangle(beam)
         network.remove_beams([beam], contact=True)
-        self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
+        target = self._free_index[dofs]
+        keep = target >= 0
+        columns = sp.csc_matrix(
+            (data[keep] * np.sqrt(stiffness)[mode[keep]], (target[keep], mode[keep])),
+            shape=(len(self.free), 3),
+        )
+        self._system.modify(columns, -1.0, definite=definite)
 
     def switch_contacts(
         self, points: np.ndarray, new: np.ndarray, sign=None, new_plastic_slip=None
