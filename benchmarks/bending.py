@@ -15,6 +15,9 @@ machine is shared, so absolute times vary):
 * time per event / a refactorise-every-event baseline (assemble, factorise and solve
   three right-hand sides on the final state, the work a plain solver does per event).
 
+It also splits the event loop into its linear algebra (solves, low-rank factor updates,
+spring forces, each timed in the run) and the book-keeping around it.
+
 Targets (issue 3): whole curve under 60 s (stretch 20 s), time per event within 3 solves.
 ``--quick`` uses 4 mm cells (about 5,000 cells) for CI.
 """
