@@ -213,7 +213,7 @@ class EquilibriumSystem:
         support = np.unique(pending.indices)
         if np.count_nonzero(delta) != np.count_nonzero(delta[support]):
             return None  # the right-hand sides changed outside the changed columns
-        local = pending[support].toarray()
+        local = _local_rows(pending, support)
         w = np.linalg.lstsq(local, delta[support], rcond=None)[0]
         scale = np.abs(rhs[support]).max(initial=0.0) + np.abs(last_rhs[support]).max(initial=0.0)
         if np.abs(local @ w - delta[support]).max(initial=0.0) > 1e-13 * scale:
@@ -222,6 +222,16 @@ class EquilibriumSystem:
 
 
 def _local_transpose_product(columns: sp.csc_matrix, dense: np.ndarray) -> np.ndarray:
-    """``columns^T dense`` from the rows the few sparse columns touch (no copy of dense)."""
-    rows = np.unique(columns.indices)
-    return columns[rows].T.toarray() @ dense[rows]
+    """``columns^T dense`` from the entries of the few sparse columns (no copy of dense)."""
+    column = np.repeat(np.arange(columns.shape[1]), np.diff(columns.indptr))
+    out = np.zeros((columns.shape[1], dense.shape[1]))
+    np.add.at(out, column, columns.data[:, None] * dense[columns.indices])
+    return out
+
+
+def _local_rows(columns: sp.csc_matrix, rows: np.ndarray) -> np.ndarray:
+    """The dense block ``columns[rows]`` for sorted unique `rows` holding every entry."""
+    block = np.zeros((len(rows), columns.shape[1]))
+    column = np.repeat(np.arange(columns.shape[1]), np.diff(columns.indptr))
+    np.add.at(block, (np.searchsorted(rows, columns.indices), column), columns.data)
+    return block
