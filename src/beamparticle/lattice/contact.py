@@ -27,6 +27,7 @@ closed, sticking facet has the axial and shear stiffness of the intact beam.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import scipy.sparse as sp
@@ -105,6 +106,21 @@ class ContactPoints:
             shrinkage_opening_per_strain=length,
         )
 
+    @cached_property
+    def gathered(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(2 m, 6) DOFs of each point's rows and their normal and tangential coefficients."""
+        normal, tangential = self.normal_operator, self.tangential_operator
+        if not (
+            np.all(np.diff(normal.indptr) == 6)
+            and np.array_equal(normal.indices, tangential.indices)
+        ):
+            raise ValueError("contact rows must each touch the six DOFs of two cells")
+        return (
+            normal.indices.reshape(-1, 6),
+            normal.data.reshape(-1, 6),
+            tangential.data.reshape(-1, 6),
+        )
+
     def of_beams(self, beams: np.ndarray) -> np.ndarray:
         """Return the indices of the two points of each of `beams`."""
         beams = np.asarray(beams)
@@ -132,6 +148,7 @@ class ContactSet:
         self.tangential_stiffness = np.zeros(0)
         self.eigen = np.zeros(0)
         self._rows = None  # (normal, tangential) rows of the existing points, when built
+        self._gathered = None  # their DOFs and coefficients, when built
 
     @property
     def normal_rows(self) -> sp.csr_matrix:
@@ -142,6 +159,18 @@ class ContactSet:
     def tangential_rows(self) -> sp.csr_matrix:
         """(points, N) rows giving ``t . Delta`` of each existing point."""
         return self._operator_rows()[1]
+
+    def measures(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(n . Delta, t . Delta)`` (m) of every existing point for displacements `u`.
+
+        Each point's rows touch the six DOFs of its two cells: gathered, not multiplied
+        by the sparse rows (the cheap form for the few hundred points of a crack).
+        """
+        if self._gathered is None:
+            self._gathered = tuple(array[self.ids] for array in self.potential.gathered)
+        columns, normal, tangential = self._gathered
+        values = u[columns]
+        return np.einsum("ij,ij->i", normal, values), np.einsum("ij,ij->i", tangential, values)
 
     def _operator_rows(self):
         if self._rows is None:  # rebuilt once after points are added
@@ -176,5 +205,5 @@ class ContactSet:
             [self.tangential_stiffness, p.tangential_stiffness[ids]]
         )
         self.eigen = np.concatenate([self.eigen, self.potential_eigen[ids]])
-        self._rows = None
+        self._rows = self._gathered = None
         return np.arange(start, start + len(ids))

@@ -123,8 +123,9 @@ class SpringNetwork:
         beam *= self._active_stiffness
         tie = self.tie_stiffness * (self.tie_operator @ u - (self.tie_offset if offsets else 0.0))
         c = self.contacts
-        gap = c.normal_rows @ u - eta * c.eigen
-        slide = c.tangential_rows @ u
+        gap, slide = c.measures(u)
+        if eta:
+            gap -= eta * c.eigen
         normal = np.where(c.status != OPEN, c.normal_stiffness * gap, 0.0)
         tangential = np.zeros(len(c))
         stick = c.status == STICK
