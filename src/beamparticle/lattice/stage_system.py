@@ -21,6 +21,8 @@ that needs the rates next (a contact switch) solves every column at once
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import scipy.sparse as sp
 
@@ -176,14 +178,15 @@ class StageSystem:
             np.r_[self.prescribed_rate, np.zeros(len(dofs))],
         )
 
-    def _free_columns(self, rows: sp.spmatrix, scale) -> sp.csc_matrix:
-        """Columns ``scale_k rows_k^T`` restricted to the free DOFs."""
-        coo = sp.coo_matrix(rows)
-        target = self._free_index[coo.col]
+    def _free_columns(self, rows, scale) -> sp.csc_matrix:
+        """Columns ``scale_k rows_k^T`` restricted to the free DOFs (`rows`: a few operator
+        rows, sparse or as :class:`_Rows`)."""
+        rows = _rows_of(rows)
+        target = self._free_index[rows.col]
         keep = target >= 0
         return sp.csc_matrix(
-            (coo.data[keep] * np.asarray(scale)[coo.row[keep]], (target[keep], coo.row[keep])),
-            shape=(len(self.free), rows.shape[0]),
+            (rows.data[keep] * np.asarray(scale)[rows.row[keep]], (target[keep], rows.row[keep])),
+            shape=(len(self.free), rows.count),
         )
 
     def _update_slip_terms(self) -> None:
@@ -363,44 +366,35 @@ class StageSystem:
         return 0.0 if measure is None else float(np.asarray(measure) @ u)
 
     # ------------------------------------------------------------------ changes
-    def _rows_at_raw(self, rows: sp.spmatrix) -> np.ndarray:
-        """``rows @ raw`` column by column (the columns are contiguous: no copy of raw)."""
-        return np.column_stack([rows @ self._raw[:, k] for k in range(self._raw.shape[1])])
+    def _rows_at_raw(self, rows) -> np.ndarray:
+        """``rows @ raw`` (k, 3) from the rows' entries."""
+        rows = _rows_of(rows)
+        values = np.zeros((rows.count, self._raw.shape[1]))
+        np.add.at(values, rows.row, rows.data[:, None] * self._raw[rows.col])
+        return values
 
-    def _add_residual(self, rows: sp.spmatrix, response, sign: float) -> None:
+    def _add_residual(self, rows, response, sign: float) -> None:
         """Record ``sign rows^T f`` with ``f = response(rows @ raw)``, (k, 3)."""
+        rows = _rows_of(rows)
         self._scatter(rows, sign * response(self._rows_at_raw(rows)))
 
-    def _scatter(self, rows: sp.spmatrix, forces: np.ndarray) -> None:
+    def _scatter(self, rows, forces: np.ndarray) -> None:
         """Add ``rows^T forces`` to the pending residual, touching only the rows' DOFs."""
-        coo = sp.coo_matrix(rows)
-        np.add.at(self._pending, coo.col, coo.data[:, None] * forces[coo.row])
+        rows = _rows_of(rows)
+        np.add.at(self._pending, rows.col, rows.data[:, None] * forces[rows.row])
 
     def remove_beam(self, beam: int) -> None:
         """Break `beam`: a rank-3 downdate; its facet becomes an open contact."""
         network = self.network
         modes = slice(3 * beam, 3 * beam + 3)
+        rows = _row_range(network.beam_operator, 3 * beam, 3)
         stiffness, eigen = network.beam_stiffness[modes], network.beam_eigen[modes]
         etas = np.array([eta for eta, _ in self._column_loads()])
-        # the three rows of the beam's modes, read from the operator (no sparse slicing)
-        B = network.beam_operator
-        bounds = B.indptr[3 * beam : 3 * beam + 4]
-        mode = np.repeat(np.arange(3), np.diff(bounds))
-        dofs, data = B.indices[bounds[0] : bounds[3]], B.data[bounds[0] : bounds[3]]
-        values = np.zeros((3, self._raw.shape[1]))
-        np.add.at(values, mode, data[:, None] * self._raw[dofs])
-        forces = stiffness[:, None] * (values - eigen[:, None] * etas)
-        np.add.at(self._pending, dofs, -data[:, None] * forces[mode])
+        self._add_residual(rows, lambda q: stiffness[:, None] * (q - eigen[:, None] * etas), -1.0)
         # a beam of a triangle of intact beams is no bridge: the stiffness stays definite
         definite = network.in_intact_triangle(beam)
         network.remove_beams([beam], contact=True)
-        target = self._free_index[dofs]
-        keep = target >= 0
-        columns = sp.csc_matrix(
-            (data[keep] * np.sqrt(stiffness)[mode[keep]], (target[keep], mode[keep])),
-            shape=(len(self.free), 3),
-        )
-        self._system.modify(columns, -1.0, definite=definite)
+        self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
 
     def switch_contacts(
         self, points: np.ndarray, new: np.ndarray, sign=None, new_plastic_slip=None
@@ -420,7 +414,8 @@ class StageSystem:
         columns = {+1.0: [], -1.0: []}
 
         def spring(rows, k, response, sgn):
-            if rows.shape[0]:
+            rows = _rows_of(rows)
+            if rows.count:
                 self._add_residual(rows, response, sgn)
                 columns[sgn].append(self._free_columns(rows, np.sqrt(k)))
 
@@ -462,3 +457,31 @@ class StageSystem:
             self._system.modify(sp.hstack(columns[-1.0], format="csc"), -1.0)
         if (was_slip | now_slip).any():
             self._update_slip_terms()
+
+
+class _Rows(NamedTuple):
+    """The entries of a few operator rows: local row, DOF and coefficient of each."""
+
+    row: np.ndarray
+    col: np.ndarray
+    data: np.ndarray
+    count: int
+
+
+def _rows_of(rows) -> _Rows:
+    """`rows` (a sparse matrix of a few rows, or already :class:`_Rows`) as entries."""
+    if isinstance(rows, _Rows):
+        return rows
+    coo = sp.coo_matrix(rows)
+    return _Rows(coo.row, coo.col, coo.data, rows.shape[0])
+
+
+def _row_range(operator: sp.csr_matrix, start: int, count: int) -> _Rows:
+    """Rows ``start .. start + count - 1`` of a CSR operator, read without slicing it."""
+    bounds = operator.indptr[start : start + count + 1]
+    return _Rows(
+        np.repeat(np.arange(count), np.diff(bounds)),
+        operator.indices[bounds[0] : bounds[-1]],
+        operator.data[bounds[0] : bounds[-1]],
+        count,
+    )
