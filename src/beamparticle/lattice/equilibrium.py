@@ -13,7 +13,13 @@ force), one column per slipping point, applied by the Woodbury identity over ``A
 ``Z`` is kept up to date cheaply: a change ``A' = A + C S C^T`` (S the signs) gives
 ``Z' = Z - A'^-1 C S C^T Z``, so each solve also solves for the few columns of ``C``
 changed since the last one, rather than for all of ``U``; a new slipping point costs
-one more column.
+one more column. When the new right-hand side differs from the last one by ``C w`` (a
+break or a contact switch at a fixed load: the force of the springs that switched), its
+solution follows from the same ``W = A'^-1 C``:
+
+    A'^-1 r = y_last - W S C^T y_last + W w,
+
+so a change while points slip costs one solve of the columns of ``C`` alone.
 """
 
 from __future__ import annotations
@@ -59,7 +65,7 @@ class EquilibriumSystem:
         self.modified_columns = 0
         self.n_factorizations = 1
         self.n_solves = 0
-        # slipping contacts: key -> (u column dense, v column sparse); z columns of A^-1 U
+        # slipping contacts: one key and one (u, v) column pair each; Z = A^-1 U
         self._keys: list = []
         self._slip_u = sp.csc_matrix((self.n, 0))
         self._slip_v = sp.csc_matrix((self.n, 0))
@@ -115,7 +121,7 @@ class EquilibriumSystem:
         self._slip_u, self._slip_v = sp.csc_matrix(u_columns), sp.csc_matrix(v_columns)
         # V is local (the slipping points' cells): V^T Z needs the rows of Z there only
         self._v_rows = np.unique(self._slip_v.indices)
-        self._v_local = self._slip_v[self._v_rows].toarray()
+        self._v_local = _local_rows(self._slip_v, self._v_rows)
         self._slip_z, self._z_valid = z, valid
         if not valid.any():
             self._pending = []
