@@ -13,7 +13,8 @@ machine is shared, so absolute times vary):
   with the run's factor; a solve repeated in a tight loop (cache-hot, usually faster
   on this shared machine) is printed too;
 * time per event / a refactorise-every-event baseline (assemble, factorise and solve
-  three right-hand sides on the final state, the work a plain solver does per event).
+  three right-hand sides, the work a plain solver does per event), timed on every 40th
+  event of the run (the time it takes is left out of the run's) and on the final state.
 
 It also splits the event loop into its linear algebra (solves, low-rank factor updates,
 spring forces, each timed in the run) and the book-keeping around it.
@@ -115,13 +116,32 @@ def main() -> None:
     setup = bending_setup(lattice, specimen, BendingConfig())
     stages = bending_stages(setup, BendingLoadingConfig(stop_force_fraction=0.1), shrinkage=False)
     backend = get_backend(args.backend)
+    plain_factorize = backend.factorize
     solve_log, modify_log = _time_solves(backend)
+    free = np.setdiff1d(np.arange(setup.n_dofs), stages[-1].prescribed)
+    rhs = np.random.default_rng(0).normal(size=(len(free), 3))
+
+    def refactorise_and_solve(network):
+        """What a plain solver does per event: assemble, factorise, solve."""
+        plain_factorize(network.assemble()[free][:, free]).solve(rhs)
+
+    samples, sampling = [], []
+
+    def sample(solver, stage, kind, u):
+        # the refactorise-every-event baseline, on a sample of the run's own events
+        if stage.name == stages[-1].name and len(solver.records) % 40 == 0:
+            began = time.perf_counter()
+            refactorise_and_solve(solver.network)
+            samples.append(time.perf_counter() - began)
+            sampling.append(samples[-1])
+
     solver = FractureSolver(
         lattice,
         FailureCriterion(1.2e-4, 2e-3),
         ContactLaw(0.3),
         n_dofs=setup.n_dofs,
         backend=backend,
+        observer=sample,
     )
     force_log = _time_forces(solver.network)
     setup_times = []
@@ -136,27 +156,22 @@ def main() -> None:
     solver._start_stage = timed_start
     started = time.perf_counter()
     result = solver.run(stages)
-    run_time = time.perf_counter() - started
+    run_time = time.perf_counter() - started - sum(sampling)  # without the baseline samples
     solve_log = list(solve_log)  # the solves of the run, not of the baselines below
     force_log, modify_log = list(force_log), list(modify_log)
     events = len(result.force)
     setup_time = sum(setup_times)
     per_event = (run_time - setup_time) / events  # the event loop
 
-    # baselines on the final state, same backend, in the same run
+    # baselines on the final state too, same backend, in the same run
     with threadpool_limits(1, user_api="blas"):
-        held = np.zeros(setup.n_dofs, dtype=bool)
-        held[stages[-1].prescribed] = True
-        free = np.flatnonzero(~held)
-        matrix = solver.network.assemble()[free][:, free]
-        factor = backend.factorize(matrix)
-        rhs = np.random.default_rng(0).normal(size=(len(free), 3))
+        factor = plain_factorize(solver.network.assemble()[free][:, free])
         solve_time = _best(lambda: factor.solve(rhs[:, 0]), 10)
-
-        def refactorise_and_solve():
-            backend.factorize(solver.network.assemble()[free][:, free]).solve(rhs)
-
-        refactor_time = _best(refactorise_and_solve, 3)
+        for _ in range(2):
+            began = time.perf_counter()
+            refactorise_and_solve(solver.network)
+            samples.append(time.perf_counter() - began)
+        refactor_time = float(np.median(samples))
 
     peak = int(np.argmax(result.force))
     print(
@@ -197,7 +212,8 @@ def main() -> None:
         f"{solve_time * 1e3:.1f} ms: time per event = {per_event / solve_time:.2f} of them"
     )
     print(
-        f"refactorise-every-event baseline {refactor_time * 1e3:.0f} ms per event: "
+        f"refactorise-every-event baseline {refactor_time * 1e3:.0f} ms per event (median of "
+        f"{len(samples)}: every 40th event of the run and the final state): "
         f"speed-up x{refactor_time / per_event:.1f}"
     )
     print(f"energy balance error {result.energy_balance_error:.2e}")
