@@ -43,6 +43,10 @@ class SpringNetwork:
         B = lattice.mode_operator
         self.beam_operator = sp.csr_matrix((B.data, B.indices, B.indptr), shape=(3 * m, n_dofs))
         self.beam_operator_t = self.beam_operator.T.tocsr()
+        # k B: the mode forces in one product (rows of broken beams zeroed)
+        self._force_operator = sp.csr_matrix(
+            sp.diags(lattice.mode_stiffness.ravel()) @ self.beam_operator
+        )
         self.beam_stiffness = lattice.mode_stiffness.ravel()
         eigenstrain = (
             np.zeros(m)
@@ -74,6 +78,12 @@ class SpringNetwork:
         modes = (3 * beams[:, None] + np.arange(3)).ravel()
         self.activity[modes] = 0.0
         self._active_stiffness[modes] = 0.0
+        # zero the entries of those rows of k B in place
+        operator = self._force_operator
+        starts = operator.indptr[modes]
+        counts = operator.indptr[modes + 1] - starts
+        entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        operator.data[entries] = 0.0
         if contact:
             self.contacts.add(self.contacts.potential.of_beams(beams))
 
@@ -117,10 +127,9 @@ class SpringNetwork:
         force, the ``gap`` and the ``slide`` (m). Without `offsets` the references (tie
         lengths, plastic slips) are left out: the response to a load increment.
         """
-        beam = self.beam_operator @ u
+        beam = self._force_operator @ u
         if eta:
-            beam -= eta * self.beam_eigen
-        beam *= self._active_stiffness
+            beam -= eta * self._active_stiffness * self.beam_eigen
         tie = self.tie_stiffness * (self.tie_operator @ u - (self.tie_offset if offsets else 0.0))
         c = self.contacts
         gap, slide = c.measures(u)

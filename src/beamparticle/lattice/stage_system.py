@@ -62,7 +62,7 @@ class State:
         self.reaction_a, self.reaction_b = reaction_a, reaction_b
 
     def u(self, lam: float) -> np.ndarray:
-        return self.u_a + lam * self.u_b
+        return self.u_a + lam * self.u_b if self.complete else self.u_a
 
     def pair(self, name: str):
         return self.forces_a[name], self.forces_b[name]
