@@ -229,11 +229,16 @@ class FractureSolver:
                 critical = self._most_critical(state, lam)
                 if critical is not None:
                     energy = self.network.stored_energy(state.forces(lam))
+                    # the first break of a cascade is often the only one: solve its rate
+                    # with it (one solve of two columns, not a solve and a completion)
+                    first = pending_release is None and state.complete
                     if pending_release is not None:
                         self.released += pending_release - energy
                     pending_release = energy
                     self._record("break", state, lam, critical, energy=energy)
-                    state = self._guarded(state, lam, partial(self._break, critical))
+                    state = self._guarded(
+                        state, lam, partial(self._break, critical), complete=first
+                    )
                     task.update(
                         None,
                         events=len(self.records),
