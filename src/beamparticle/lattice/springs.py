@@ -61,22 +61,26 @@ class SpringNetwork:
             potential, eigenstrain[potential.beam] * potential.shrinkage_opening_per_strain, n_dofs
         )
         self.intact = np.ones(m, dtype=bool)
-        self.activity = np.ones(3 * m)
         self._active_stiffness = self.beam_stiffness.copy()  # zero for broken beams
         self.tie_operator = sp.csr_matrix((0, n_dofs))
         self.tie_operator_t = sp.csr_matrix((n_dofs, 0))
         self.tie_stiffness = np.zeros(0)
         self.tie_offset = np.zeros(0)
-        self._per_force = None
-        self._compliance = None
-        self._incidence = None  # (cells, beams) incidence, built when first needed
+        k = self.beam_stiffness
+        self._compliance = 1.0 / k
+        # strain per axial force, relative rotation per antisymmetric moment
+        self._per_force = (1.0 / (k[0::3] * lattice.beam_length), -_SQRT2 / k[2::3])
+        cells = lattice.beam_cells
+        self._incidence = sp.csr_matrix(  # (cells, beams)
+            (np.ones(2 * m), (cells.ravel(), np.repeat(np.arange(m), 2))),
+            shape=(lattice.n_cells, m),
+        )
 
     def remove_beams(self, beams, *, contact: bool) -> None:
         """Mark `beams` broken; their facets become (open) contact points if `contact`."""
         beams = np.atleast_1d(np.asarray(beams, dtype=np.int64))
         self.intact[beams] = False
         modes = (3 * beams[:, None] + np.arange(3)).ravel()
-        self.activity[modes] = 0.0
         self._active_stiffness[modes] = 0.0
         # zero the entries of those rows of k B in place
         operator = self._force_operator
@@ -94,13 +98,6 @@ class SpringNetwork:
         piece loose (each beam ties all three DOFs of its cells), so the stiffness stays
         positive definite.
         """
-        if self._incidence is None:
-            cells = self.lattice.beam_cells
-            m = len(cells)
-            self._incidence = sp.csr_matrix(
-                (np.ones(2 * m), (cells.ravel(), np.repeat(np.arange(m), 2))),
-                shape=(self.lattice.n_cells, m),
-            )
         cells = self.lattice.beam_cells
         ends = []
         for cell in cells[beam]:
@@ -169,8 +166,6 @@ class SpringNetwork:
         A closed contact point stores ``N^2 / (2 k_n) + F_t^2 / (2 k_t)``, also while it
         slips (the elastic part of its slide).
         """
-        if self._compliance is None:
-            self._compliance = 1.0 / self.beam_stiffness
         beam = forces["beam"]
         energy = 0.5 * float(np.dot(beam * beam, self._compliance))
         if self.tie_stiffness.size:
@@ -185,7 +180,7 @@ class SpringNetwork:
         """Return the full (N, N) symmetric stiffness of the active springs."""
         c = self.contacts
         families = [
-            (self.beam_operator, self.beam_stiffness * self.activity),
+            (self.beam_operator, self._active_stiffness),
             (self.tie_operator, self.tie_stiffness),
             (c.normal_rows, c.normal_stiffness * (c.status != OPEN)),
             (c.tangential_rows, c.tangential_stiffness * (c.status == STICK)),
@@ -210,7 +205,4 @@ class SpringNetwork:
     def beam_measures_of(self, mode_forces: np.ndarray):
         """Mechanical strain ``N / (k_0 l)`` and relative rotation ``-sqrt2 M_a / k_2``
         of the beams from their (3 m,) mode forces."""
-        if self._per_force is None:
-            k = self.beam_stiffness
-            self._per_force = (1.0 / (k[0::3] * self.lattice.beam_length), -_SQRT2 / k[2::3])
         return mode_forces[0::3] * self._per_force[0], mode_forces[2::3] * self._per_force[1]
