@@ -142,12 +142,13 @@ class FailureConfig(Section):
 
 
 class ContactConfig(Section):
-    """Contact of broken facets (Coulomb friction, penalty stiffness factors) and of the
-    fixed support of a bending test, whose friction holds the beam horizontally."""
+    """Contact of broken facets (Coulomb friction, penalty stiffness factors) and the
+    friction of the fixed support of a bending test (the beam is held horizontally by a
+    pin at the core cell above it)."""
 
     friction_coefficient: float = Field(0.3, ge=0, le=5, description="Coulomb mu (typical 0.3)")
     support_friction: float = Field(
-        0.5, gt=0, le=5, description="Coulomb mu of the fixed (left) support plate"
+        0.0, ge=0, le=5, description="Coulomb mu of the fixed (left) support plate"
     )
     normal_stiffness_factor: float = Field(1.0, gt=0, description="k_n / (E_b A / 2 l)")
     tangential_stiffness_factor: float = Field(1.0, gt=0, description="k_t / (6 E_b I / l^3)")

@@ -87,8 +87,8 @@ STUDY_FILES = [
         "contact.friction_coefficient",
     ),
     (
-        "support-friction-zero",
-        with_section(BENDING, "contact", "support_friction = 0.0"),
+        "support-friction-negative",
+        with_section(BENDING, "contact", "support_friction = -0.5"),
         "contact.support_friction",
     ),
     ("span-too-long", BENDING.replace("span = 0.80", "span = 2.0"), "bending.span"),

@@ -102,7 +102,7 @@ def test_the_support_reactions_balance_the_load_and_the_force_never_pulls(
 def plate_stage(setup, name, moving_plate, rate):
     """A bending stage where `moving_plate` (uy) moves at `rate` and the others are held."""
     base = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)[-1]
-    fixed = [setup.plate_dof(p, "ux") for p in range(3)]
+    fixed = list(setup.held_in_test())
     fixed += [setup.plate_dof(p) for p in range(3) if p != moving_plate]
     moving = setup.plate_dof(moving_plate)
     return dataclasses.replace(
@@ -151,7 +151,8 @@ def test_a_plate_moved_back_unloads_the_beam_and_never_pulls_it(lattice):
     # the beam stays on its supports under its weight: the test runs to its end
     assert result.stop_reason == StopReason.MAX_DISPLACEMENT
     weight = setup.weight
-    assert result.reaction[-1] == pytest.approx(weight, rel=1e-9)
+    # to the round-off of plate contacts 1000 times stiffer than the beams
+    assert result.reaction[-1] == pytest.approx(weight, rel=1e-8)
 
 
 def test_plate_contacts_only_push_in_a_test_after_drying(lattice):
@@ -329,8 +330,8 @@ def test_energy_given_up_at_contact_switches_is_counted():
 
 def test_a_beam_broken_through_ends_the_test_without_a_load_path():
     """Run to its end with no stop on the force, the small beam of seed 4 breaks through
-    beside the loading plate: the free part is not under the plate, yet no load path is
-    left, and the stop says so (it was a "mechanism")."""
+    beside the loading plate: no load path is left, and the stop says so (it was a
+    "mechanism")."""
     lattice = rig_lattice(4)
     loading = LatticeBendingLoading(
         control="displacement", max_displacement=6e-4, stop_force_fraction=0.0
@@ -339,5 +340,22 @@ def test_a_beam_broken_through_ends_the_test_without_a_load_path():
         lattice, BEAM, LAYOUT, loading, CRITERION, ContactLaw(0.3), density=2400.0
     )
     assert result.stop_reason == StopReason.NO_LOAD_PATH
-    assert "the specimen broke through: a part of it broke free" in result.stop_detail
+    assert "the specimen broke through into 2 pieces" in result.stop_detail
     assert result.force[-1] < 0.05 * result.force.max()
+
+
+def test_the_pin_alone_holds_the_beam_horizontally_and_carries_nothing(lattice):
+    """Frictionless supports, square plates, the pin at mid-height: the test is
+    statically determinate and its loads are vertical, so the pin's horizontal reaction
+    is zero (round-off) at every stage end, through the cracking; a hold that restrained
+    a fibre in bending (an arch) would carry a force."""
+    setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0)
+    assert setup.plates[0].friction == 0.0
+    stages = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)
+    result, solver = solve(lattice, stages, setup)
+    assert np.count_nonzero(result.broken_stage == "bending") > 10
+    pin = 3 * setup.pin  # ux of the pin's cell
+    forces = solver.network.forces(solver.u, 0.0)
+    horizontal = solver.network.internal_force(forces)[pin]
+    peak = result.force.max()
+    assert abs(horizontal) < 1e-9 * peak

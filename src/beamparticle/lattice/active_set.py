@@ -67,10 +67,13 @@ class ContactChanges:
     slip_sign: np.ndarray
     plastic_slip: np.ndarray
 
-    def first(self) -> ContactChanges:
-        """Return the change of the first point only."""
+    def first(self, count: int = 1) -> ContactChanges:
+        """Return the changes of the first `count` points only."""
         return ContactChanges(
-            self.points[:1], self.status[:1], self.slip_sign[:1], self.plastic_slip[:1]
+            self.points[:count],
+            self.status[:count],
+            self.slip_sign[:count],
+            self.plastic_slip[:count],
         )
 
 
@@ -147,6 +150,9 @@ def contact_changes(
     new[to_stick] = STICK
     held_wanted = False
     if held is not None:
+        # a held point keeps its state, save that it opens when it pulls: a plate or a
+        # facet never holds in tension (the flips that cycle are those of friction)
+        held = held & ~open_now
         held_wanted = bool(np.any(held & (new != c.status)))
         new[held] = c.status[held]
     changed = np.flatnonzero(new != c.status)

@@ -1,11 +1,22 @@
 """Three-point bending of a lattice beam, after an optional shrinkage stage.
 
 Set-up: a beam ``length x height`` on two supports ``span`` apart, loaded at mid-span,
-through rigid hinged plates ``plate_width`` wide (:mod:`beamparticle.lattice.plates`)
-in unilateral contact with the cells of the faces: they push and never pull, and the
-beam may lift off. The left support holds the beam horizontally by Coulomb friction
-(``support_friction``); the right support and the loading plate are frictionless (a
-roller and a hinged loading plate). The stages follow the order of a laboratory test:
+through rigid plates ``plate_width`` wide (:mod:`beamparticle.lattice.plates`) in
+unilateral contact with the cells of the faces: they push and never pull, and the beam
+may lift off. The plates are held square (they translate, and do not turn): a plate
+free to turn about a hinge tips without resistance as soon as the points it still
+touches lie on one side of the hinge (one point left after an avalanche of breaks), a
+free motion that a quasi-static solver cannot follow; a square plate instead bears on
+its inner points when the beam's end turns, so that the reaction moves by at most half
+the plate's width (5 mm of an 800 mm span) and, pushing only, it cannot clamp the beam.
+The beam is held horizontally by a pin: the core cell at mid-height above the left
+support has its horizontal displacement held in the resting stage and the test (at
+mid-height, so that the hold restrains no fibre of the beam in bending: the test is
+statically determinate, with no arching). The supports are frictionless by default
+(the right one a roller); ``support_friction`` gives the left one Coulomb friction,
+which makes the horizontal hold redundant (friction alone could not hold the beam:
+all its points may slip, or lift off, after an avalanche of breaks).
+The stages follow the order of a laboratory test:
 
 1. shrinkage (if an eigenstrain is given): the eigenstrain grows from 0 to its full
    value on the free specimen, held in a statically determinate way at two cells of
@@ -103,7 +114,8 @@ class LatticeBendingSetup:
 
     ``plates`` are the left support, the right support and the loading plate (rigid
     bodies of three DOFs each after the cells', :meth:`plate_dof`); ``pin`` and
-    ``roller`` the core cells holding the beam at rest; ``notch_cells`` and
+    ``roller`` the core cells holding the beam at rest (the pin also holds it
+    horizontally in the resting stage and the test); ``notch_cells`` and
     ``notch_beams`` what the notch cuts; ``mouth_cells`` the bottom cells on each side
     of the notch, whose relative horizontal displacement is the crack mouth opening.
     """
@@ -140,6 +152,12 @@ class LatticeBendingSetup:
         force[dof(np.arange(self.lattice.n_cells), "uy")] = -self.cell_weight
         return force
 
+    def held_in_test(self) -> np.ndarray:
+        """DOFs held in the resting stage and the test besides the plates' ``uy``: the
+        ``ux`` and ``theta`` of each plate (held square) and the ``ux`` of the pin."""
+        plates = [self.plate_dof(p, c) for p in range(len(self.plates)) for c in ("ux", "theta")]
+        return np.r_[plates, dof([self.pin], "ux")]
+
     def plate_dof(self, plate: int, component: str = "uy") -> int:
         """DOF of plate 0 (left support), 1 (right support), 2 (load): ux, uy or theta."""
         return self.lattice.n_dofs + 3 * plate + {"ux": 0, "uy": 1, "theta": 2}[component]
@@ -157,17 +175,18 @@ def lattice_bending_setup(
     specimen: Specimen,
     layout: BendingLayout,
     *,
-    support_friction: float = 0.5,
+    support_friction: float = 0.0,
     density: float = 0.0,
 ) -> LatticeBendingSetup:
     """Return the plates, holds and notch cut of three-point bending of `lattice`.
 
-    `support_friction` is the Coulomb coefficient of the left support, which holds the
-    beam horizontally (positive); `density` (kg/m^3) gives the beam its weight.
+    `support_friction` is the Coulomb coefficient of the left support (0: none; the
+    beam is held horizontally by a pin at the core cell above it); `density` (kg/m^3)
+    gives the beam its weight.
     """
-    if not support_friction > 0:
+    if not support_friction >= 0:
         raise InputError(
-            f"expected a positive friction coefficient, got {support_friction}",
+            f"expected a friction coefficient >= 0, got {support_friction}",
             key="contact.support_friction",
         )
     middle = specimen.length / 2
@@ -271,8 +290,11 @@ def lattice_bending_stages(
         relax = None
     load_v = setup.plate_dof(2)
     supports_v = [setup.plate_dof(0), setup.plate_dof(1)]
-    plates_ux = [setup.plate_dof(p, "ux") for p in range(3)]
-    fixed = np.r_[plates_ux, supports_v, notch_dofs]
+
+    # the plates held square, and the pin: the core cell above the left support held
+    # horizontally, so that the beam keeps its place whatever its contacts with the
+    # supports do (all of them may slip, or lift off, after an avalanche of breaks)
+    fixed = np.r_[setup.held_in_test(), supports_v, notch_dofs]
     reaction = np.zeros(N)
     reaction[supports_v] = 1.0  # the upward reactions of the supports
     contacts = plate_contacts(
@@ -282,7 +304,7 @@ def lattice_bending_stages(
     stages.append(
         Stage(
             "resting",
-            np.r_[fixed, load_v, setup.plate_dof(2, "theta")],
+            np.r_[fixed, load_v],
             0.0,
             body_rate=1.0,
             end=1.0,
@@ -348,7 +370,7 @@ def run_lattice_bending(
     beam_eigenstrain=None,
     notch_before: bool = False,
     creep_coefficient: float = 0.0,
-    support_friction: float = 0.5,
+    support_friction: float = 0.0,
     density: float = 0.0,
     options: FractureOptions | None = None,
     progress=None,
@@ -360,7 +382,8 @@ def run_lattice_bending(
     (:func:`beamparticle.coupling.shrinkage.beam_eigenstrain` of the strain at the
     seeds); `notch_before` cuts the notch before the shrinkage instead of after it;
     `creep_coefficient` (phi >= 0) relaxes the shrinkage stresses (effective modulus);
-    `support_friction` is the Coulomb coefficient of the left support; `density`
+    `support_friction` is the Coulomb coefficient of the left support (0: none);
+    `density`
     (kg/m^3) the beam's, for its weight on the supports (0: weightless).
     """
     setup = lattice_bending_setup(

@@ -66,6 +66,11 @@ _MAX_FLIPS = 12  # state changes of one contact point at one load before it is h
 # consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
 # times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
+#: when the factorisation finds the stiffness numerically singular and no part can move
+#: freely, the rank tolerances tried to find what can *nearly* move (the pivot test of
+#: the backends flags pivots below 1e-13 of the largest, i.e. directions held to about
+#: sqrt(1e-13) ~ 3e-7 of the strongest constraint's length scale)
+_NEAR_MECHANISM_TOLERANCES = (1e-7, 1e-6, 1e-5, 1e-4)
 #: a breaking beam whose failure index exceeds 1 by less than this is at its strength
 _AT_STRENGTH = 1e-9
 
@@ -315,10 +320,17 @@ class FractureSolver:
         nothing can move: an ill-conditioned state).
         """
         mechanisms = find_mechanisms(self.network, prescribed)
+        nearly = ""
+        for tolerance in _NEAR_MECHANISM_TOLERANCES:
+            if mechanisms:
+                break
+            # an ill-conditioned state: what can *nearly* move freely
+            mechanisms = find_mechanisms(self.network, prescribed, rank_tolerance=tolerance)
+            nearly = f", nearly (it is held to {tolerance:g} of its stiffness)"
         if not mechanisms:
             raise SingularMatrixError(
                 f"{error}, yet no part of the lattice, its contacts and supports can "
-                "move freely (an ill-conditioned state)"
+                "move freely, even nearly (an ill-conditioned state)"
             ) from None
         limit = self.options.max_fragment_fraction * self.lattice.n_cells
         released = len(self.released_cells)
@@ -327,7 +339,7 @@ class FractureSolver:
             if released > limit:
                 where = mechanism.describe(self.lattice, self.extra_bodies)
                 what, error_type = self._what_moves(mechanism)
-                message = f"at load {lam:.6g} {where}: {what}, it can move freely"
+                message = f"at load {lam:.6g} {where}{nearly}: {what}, it can move freely"
                 raise error_type(message) from None
         dofs = []
         for mechanism in mechanisms:
@@ -480,24 +492,12 @@ class FractureSolver:
                             StopReason.NO_CONVERGENCE,
                             f"the contact states found no consistent set at load {lam:.6g}",
                         )
-                    if iterations > 2:  # one point at a time (Murty least index)
-                        changes = changes.first()
                     outside_cascade = self._pending_release is None
                     if outside_cascade:
                         energy = self.network.stored_energy(state.forces(lam))
                         released = self.released
-                    state = self._guarded(
-                        state,
-                        lam,
-                        partial(
-                            system.switch_contacts,
-                            changes.points,
-                            changes.status,
-                            changes.slip_sign,
-                            changes.plastic_slip,
-                        ),
-                        complete=state.complete,
-                    )
+                    # after two, one point at a time (Murty least index)
+                    state = self._switch(state, lam, changes, together=iterations <= 2)
                     if outside_cascade and self._pending_release is None:
                         # a switch that moves the state to another equilibrium at this
                         # load (a point that slips or opens and lets the rest run) gives
@@ -578,6 +578,57 @@ class FractureSolver:
                 self._peak_states[stage.name] = self._state_at(*self._peak_state, self.eta)
             task.close()
 
+    def _switch(
+        self, state: State, lam: float, changes: ContactChanges, *, together: bool = True
+    ) -> State:
+        """Switch contact points to new states and solve (see :meth:`_guarded`).
+
+        Several points switched together can leave free what each switch alone would not
+        (the points of all three plates opening at once when an avalanche springs the
+        beam back): the points are then put back and the first half of them switched
+        (and so on down to one), the others following from the new state; a single
+        point whose switch leaves a free motion has it released or reported
+        (:meth:`_guarded`). Not `together`: one point at a time from the start.
+        """
+        system = self._system
+        complete = state.complete
+
+        def switch(change: ContactChanges):
+            return partial(
+                system.switch_contacts,
+                change.points,
+                change.status,
+                change.slip_sign,
+                change.plastic_slip,
+            )
+
+        def attempt(change: ContactChanges) -> State | None:
+            """The state after `change`, or None (and `change` undone) if it is singular."""
+            c, points = self.contacts, change.points
+            before = (c.status[points].copy(), c.slip_sign[points].copy())
+            before += (c.plastic_slip[points].copy(),)
+            try:
+                switch(change)()
+                return system.solve_complete() if complete else system.solve_at(lam)
+            except SingularMatrixError:
+                nonlocal state
+                state = system.restore_contacts(points, *before)
+                return None
+
+        trial = changes if together else changes.first()
+        while len(trial.points) > 1:
+            solved = attempt(trial)
+            if solved is not None:
+                return solved
+            logger.info(
+                "at load %g, %d contact points switched together leave a free motion: "
+                "switching the first half of them",
+                lam,
+                len(trial.points),
+            )
+            trial = trial.first(len(trial.points) // 2)
+        return self._guarded(state, lam, switch(trial), complete=complete)
+
     def _guarded(self, state: State, lam: float, change, *, complete: bool = False) -> State:
         """Apply `change` (or complete the state if None) and solve; release loose fragments.
 
@@ -648,10 +699,14 @@ class FractureSolver:
         return changes
 
     def _flips_at(self, lam: float) -> np.ndarray:
-        """Number of state changes of each contact point at load `lam` (reset as lam moves)."""
+        """Number of state changes of each contact point at load `lam` since the last break
+        (reset as lam moves or a beam breaks: a break makes another system, whose
+        consistent contact states are new; in an avalanche of many breaks at one load a
+        plate point may rightly open and close again many times)."""
         n = len(self.contacts)
-        if self._flip_load != lam:
-            self._flip_load, self._flip_count = lam, np.zeros(n, dtype=int)
+        key = (lam, len(self.broken_order))
+        if self._flip_load != key:
+            self._flip_load, self._flip_count = key, np.zeros(n, dtype=int)
         elif len(self._flip_count) < n:  # points created by breaks at this load
             self._flip_count = np.pad(self._flip_count, (0, n - len(self._flip_count)))
         return self._flip_count

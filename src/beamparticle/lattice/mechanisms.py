@@ -124,12 +124,18 @@ def _rigid_maps(lattice, body: np.ndarray, n_bodies: int, n_dofs: int, extra_sca
     )
 
 
-def find_mechanisms(network, prescribed: np.ndarray, *, without=None) -> list[Mechanism]:
+def find_mechanisms(
+    network, prescribed: np.ndarray, *, without=None, rank_tolerance: float = _RANK_TOLERANCE
+) -> list[Mechanism]:
     """Return the mechanisms of the current state of `network` with `prescribed` DOFs.
 
     An empty list means the springs and prescribed DOFs hold every rigid motion (a
     singular stiffness then comes from round-off, not from a mechanism). `without`:
-    contact points to leave out (as if open).
+    contact points to leave out (as if open). `rank_tolerance`: constraint directions
+    weaker than this fraction of the strongest of a group hold nothing (raise it to
+    find the *near*-mechanisms of an ill-conditioned state: parts held only through
+    nearly parallel contact directions, such as two halves of a beam broken through
+    that touch at a few points).
     """
     lattice = network.lattice
     n, n_dofs = lattice.n_cells, network.n_dofs
@@ -180,7 +186,7 @@ def find_mechanisms(network, prescribed: np.ndarray, *, without=None) -> list[Me
         if dense.shape[0]:
             dense /= np.linalg.norm(dense, axis=1, keepdims=True)
             _, singular, vt = np.linalg.svd(dense, full_matrices=True)
-            rank = int(np.count_nonzero(singular > _RANK_TOLERANCE * singular[0]))
+            rank = int(np.count_nonzero(singular > rank_tolerance * singular[0]))
         else:
             vt, rank = np.eye(len(columns)), 0
         null = vt[rank:].T

@@ -4,13 +4,13 @@ A plate spans a few cells of the bottom or top face and moves as a rigid body wi
 three DOFs ``(ux, uy, theta)`` about the middle of its face, ``x_p`` on the face. Each
 cell it covers touches it at one point, the face point below (or above) its seed, with
 the contact law of broken facets (:mod:`beamparticle.lattice.contact`): the plate
-pushes and never pulls, the cell may lift off. A plate may have Coulomb friction (the
-fixed support of a bending test, which holds the beam horizontally) or none (a roller
-support, a hinged loading plate). The plate spreads its load over several cells, so the
-specimen is not crushed under a single loaded cell, and rotates freely (a hinge) so
-that the supports do not clamp the beam's ends. Its normal stiffness per point is
-``stiffness_factor`` times the median axial beam stiffness, far above the cells' own
-(a rigid plate), and so is its tangential stiffness while it sticks.
+pushes and never pulls, the cell may lift off. A plate may have Coulomb friction or
+none. The plate spreads its load over several cells, so the specimen is not crushed
+under a single loaded cell; the test that uses it chooses which of its DOFs to hold
+(the bending test holds them square, :mod:`beamparticle.lattice.bending`). Its normal
+stiffness per point is ``stiffness_factor`` times the median axial beam stiffness, far
+above the cells' own (a rigid plate), and so is its tangential stiffness while it
+sticks.
 """
 
 from __future__ import annotations

@@ -423,6 +423,23 @@ class StageSystem:
         network.remove_beams([beam], contact=True)
         self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
 
+    def restore_contacts(
+        self, points: np.ndarray, status: np.ndarray, sign: np.ndarray, plastic_slip: np.ndarray
+    ) -> State:
+        """Put contact points back in earlier states, factorise afresh and solve.
+
+        After a switch of several points that left the stiffness singular (the factor then
+        holds a singular matrix, which no update can be trusted to undo); returns the
+        complete solution of the restored state.
+        """
+        c = self.network.contacts
+        c.status[points] = status
+        c.slip_sign[points] = sign
+        c.plastic_slip[points] = plastic_slip
+        self._system.refactorize()
+        self._update_slip_terms()
+        return self.solve_full()
+
     def switch_contacts(
         self, points: np.ndarray, new: np.ndarray, sign=None, new_plastic_slip=None
     ) -> None:
