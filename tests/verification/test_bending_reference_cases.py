@@ -48,7 +48,9 @@ def test_the_dried_beam_rests_on_its_supports_and_is_tested(tmp_path):
 def test_the_plates_never_pull_in_an_avalanche(tmp_path):
     """Half the shrinkage, seed 2: a long avalanche after the peak held plate points
     closed in tension (they had flipped too often at one load) and the force went to
-    -430 N. Every recorded state now has the plates pushing."""
+    -430 N. Every recorded state now has the plates pushing, and the avalanche ends
+    with the beam broken through (it stopped before with the beam still carrying 29 %
+    of its peak: the supports had been opened before the loading plate that pulled)."""
     results, events = run(
         tmp_path, "drying_bending_fe.toml", 2, drying={"shrinkage_coefficient": 5e-4}
     )
@@ -56,7 +58,18 @@ def test_the_plates_never_pull_in_an_avalanche(tmp_path):
     bending = events[events["stage"] == "bending"]
     assert peak > 300.0
     assert bending["force_N"].min() > -1e-9 * peak
-    assert results["stop_reason"] in (StopReason.NO_LOAD_PATH, StopReason.FORCE_FRACTION)
+    assert "the specimen broke through" in results["stop_detail"]
+
+
+def test_an_avalanche_runs_until_the_beam_breaks_through(tmp_path):
+    """7 days of drying, seed 2: an avalanche at 0.28 mm opened every support point
+    first and the run stopped, "no load path", with the beam carrying 64 % of its
+    peak. The loading plate now lets go first, and the test goes on until the beam
+    breaks through."""
+    drying = {"duration": 7 * 86400.0, "output_times": None}
+    results, events = run(tmp_path, "drying_bending_fe.toml", 2, drying=drying)
+    assert "the specimen broke through" in results["stop_detail"]
+    assert events["displacement_m"].max() > 3e-4
 
 
 def test_a_beam_broken_through_is_diagnosed_not_called_ill_conditioned(tmp_path):

@@ -359,3 +359,29 @@ def test_the_pin_alone_holds_the_beam_horizontally_and_carries_nothing(lattice):
     horizontal = solver.network.internal_force(forces)[pin]
     peak = result.force.max()
     assert abs(horizontal) < 1e-9 * peak
+
+
+def test_an_overhang_cut_off_the_beam_stops_the_run_as_a_mechanism(lattice):
+    """A genuine mechanism: every beam across x = 8 mm broken from the start cuts off the
+    overhang left of the support, a part too large to hold as a loose fragment (3 % of
+    the cells) that nothing supports. The run stops at once, in the resting stage,
+    naming the part and where it is."""
+    x = lattice.positions[lattice.beam_cells, 0]
+    cut = np.flatnonzero((x.min(axis=1) < 0.008) & (x.max(axis=1) >= 0.008))
+    overhang = np.count_nonzero(lattice.positions[:, 0] < 0.008)
+    assert 0.02 < overhang / lattice.n_cells < 0.25
+    setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0)
+    stages = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)
+    solver = FractureSolver(
+        lattice,
+        CRITERION,
+        ContactLaw(0.3),
+        extra_bodies=PLATES,
+        body_force=setup.body_force(),
+        initially_broken=cut,
+    )
+    result = solver.run(stages)
+    assert result.stop_reason == StopReason.MECHANISM
+    assert result.stop_detail.startswith("in stage resting:")
+    assert f"{overhang} cells in 1 piece(s)" in result.stop_detail
+    assert "a part of the specimen broke free" in result.stop_detail

@@ -85,6 +85,7 @@ def contact_changes(
     force_floor: float,
     gap_floor: float,
     held: np.ndarray | None = None,
+    tension_first: bool = False,
 ) -> tuple[ContactChanges | None, bool]:
     """Return the state changes needed at load `lam`, and whether a held point wanted one.
 
@@ -100,6 +101,13 @@ def contact_changes(
         Forces (N) and gaps (m) below which values are round-off.
     held:
         Points that keep their state at this load whatever the rule says.
+    tension_first:
+        Order the changes with the openings of points in tension first, the most
+        tensile first (the rule of primal active-set methods, which drop the constraint
+        of most negative multiplier), the others by index; otherwise all by index (the
+        least-index rule, whose sequence of single switches ends for a frictionless
+        contact problem). A loading plate that pulls the beam up after an avalanche
+        opens before the supports it lifts the beam off.
     """
     c = contacts
     mu = c.friction
@@ -160,6 +168,12 @@ def contact_changes(
         return None, held_wanted
     by_value = (close_now | open_now | slip_now | backwards)[changed]
     changed = changed[by_value] if by_value.any() else changed[:1]
+    if tension_first:
+        pulls = open_now[changed]
+        if pulls.any():
+            pulling = changed[pulls]
+            pulling = pulling[np.argsort(n_force[pulling], kind="stable")]
+            changed = np.r_[pulling, changed[~pulls]]
     # a closing point starts unloaded in shear; one that sticks again keeps its elastic
     # shear (or, if its slip ran backwards, returns to the committed plastic slip)
     plastic = c.plastic_slip.copy()

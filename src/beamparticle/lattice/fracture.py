@@ -66,6 +66,9 @@ _MAX_FLIPS = 12  # state changes of one contact point at one load before it is h
 # consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
 # times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
+#: contact iterations at one state that switch the most tensile point first; later ones
+#: follow the least-index rule, whose sequence ends (see `contact_changes`)
+_TENSION_FIRST_ITERATIONS = 50
 #: when the factorisation finds the stiffness numerically singular and no part can move
 #: freely, the rank tolerances tried to find what can *nearly* move (the pivot test of
 #: the backends flags pivots below 1e-13 of the largest, i.e. directions held to about
@@ -484,7 +487,9 @@ class FractureSolver:
                         StopReason.MAX_EVENTS,
                         f"{self.options.max_events} events recorded, the safety limit",
                     )
-                changes = self._contact_changes(state, lam)
+                changes = self._contact_changes(
+                    state, lam, tension_first=iterations < _TENSION_FIRST_ITERATIONS
+                )
                 if changes is not None:
                     iterations += 1
                     if iterations > _MAX_CONTACT_ITERATIONS + _MAX_FLIPS * len(self.contacts):
@@ -679,7 +684,9 @@ class FractureSolver:
         self._system.remove_beam(beam)
 
     # ------------------------------------------------------------------ contacts
-    def _contact_changes(self, state: State, lam: float) -> ContactChanges | None:
+    def _contact_changes(
+        self, state: State, lam: float, *, tension_first: bool = False
+    ) -> ContactChanges | None:
         if len(self.contacts) == 0:
             return None
         flips = self._flips_at(lam)
@@ -690,6 +697,7 @@ class FractureSolver:
             force_floor=self._system.force_floor,
             gap_floor=self._system.gap_floor,
             held=flips >= _MAX_FLIPS,
+            tension_first=tension_first,
         )
         # a point flipping back and forth at one load has no consistent rate state
         # (friction is not associated): it keeps its state until the load moves on

@@ -100,3 +100,33 @@ def test_a_frictionless_point_closes_sliding_and_never_sticks():
     # a frictionless sliding point whose slide reverses keeps sliding
     reversing = values(normal=10.0, tangential=0.0, slide=5e-6, rates=(0, 0, 0, -1e-3))
     assert decide(points([SLIP], plastic=[1e-5], sign=[1.0], mu=0.0), reversing)[0] is None
+
+
+def test_the_most_tensile_point_opens_first_when_asked():
+    """Three closed points pull (a support lifted off by a loading plate that pulls the
+    beam up, which pulls hardest): by index, the support would open first; tension
+    first puts the plate's point at the head, then the others by tension."""
+    state = points([STICK, STICK, STICK, OPEN])
+    vals = ContactValues(
+        gap=(np.array([0.0, 0.0, 0.0, -1e-9]), np.zeros(4)),
+        normal=(np.array([-1.0, -40.0, -3.0, 0.0]), np.zeros(4)),
+        tangential=(np.zeros(4), np.zeros(4)),
+        slide=(np.zeros(4), np.zeros(4)),
+    )
+    by_index, _ = decide(state, vals)
+    assert list(by_index.points) == [0, 1, 2, 3]
+    first, _ = contact_changes(
+        state, vals, 0.0, force_floor=1e-9, gap_floor=1e-15, tension_first=True
+    )
+    assert list(first.points) == [1, 2, 0, 3]
+    assert list(first.status) == [OPEN, OPEN, OPEN, STICK]
+
+
+def test_a_held_point_still_opens_when_it_pulls():
+    """The flip limit holds a point's state, but never keeps it closed in tension."""
+    state = points([STICK, STICK])
+    vals = values(normal=-5.0, n=2)
+    changes, wanted = contact_changes(
+        state, vals, 0.0, force_floor=1e-9, gap_floor=1e-15, held=np.array([True, False])
+    )
+    assert list(changes.points) == [0, 1] and not wanted
