@@ -28,7 +28,33 @@ from beamparticle.lattice.contact import (
     ContactSet,
 )
 
-__all__ = ["SpringNetwork", "SpringForces"]
+__all__ = ["SpringNetwork", "SpringForces", "Foundation"]
+
+
+@dataclass(frozen=True)
+class Foundation:
+    """Springs from DOFs to the fixed ground: ``dofs`` (k,) distinct DOF indices and
+    their ``stiffness`` (k,) (N/m for a translation); the force on DOF ``i`` is
+    ``-stiffness_i u_i``."""
+
+    dofs: np.ndarray
+    stiffness: np.ndarray
+
+    def __post_init__(self) -> None:
+        dofs = np.asarray(self.dofs, dtype=np.int64)
+        stiffness = np.broadcast_to(np.asarray(self.stiffness, dtype=float), dofs.shape).copy()
+        if len(np.unique(dofs)) != len(dofs):
+            raise ValueError("a foundation ties each DOF at most once")
+        if not np.all(stiffness > 0):
+            raise ValueError("foundation stiffnesses must be positive")
+        object.__setattr__(self, "dofs", dofs)
+        object.__setattr__(self, "stiffness", stiffness)
+
+    def matrix(self, n_dofs: int) -> sp.csc_matrix:
+        """Return the (N, N) diagonal stiffness of the springs."""
+        diagonal = np.zeros(n_dofs)
+        diagonal[self.dofs] = self.stiffness
+        return sp.csc_matrix(sp.diags(diagonal))
 
 
 @dataclass(frozen=True, slots=True)
@@ -46,6 +72,9 @@ class SpringForces:
     gap, slide : ndarray
         Per existing contact point: the normal gap (m, positive open, the free shrinkage
         opening subtracted) and the tangential displacement (m).
+    ground : ndarray or None
+        (k,) forces of the foundation springs (N, ``k u`` at each tied DOF), None
+        without a foundation.
     """
 
     beam: np.ndarray
@@ -53,6 +82,7 @@ class SpringForces:
     tangential: np.ndarray
     gap: np.ndarray
     slide: np.ndarray
+    ground: np.ndarray | None = None
 
     def plus(self, rate: SpringForces, lam: float) -> SpringForces:
         """Return ``self + lam * rate`` (the forces at load `lam` of an affine state)."""
@@ -62,12 +92,18 @@ class SpringForces:
             self.tangential + lam * rate.tangential,
             self.gap + lam * rate.gap,
             self.slide + lam * rate.slide,
+            None if self.ground is None else self.ground + lam * rate.ground,
         )
 
     def zeros(self) -> SpringForces:
         """Return zero forces of the same shapes (read-only views: no memory)."""
         return SpringForces(
-            *(np.broadcast_to(0.0, getattr(self, name).shape) for name in self.__slots__)
+            *(
+                None
+                if getattr(self, name) is None
+                else np.broadcast_to(0.0, getattr(self, name).shape)
+                for name in self.__slots__
+            )
         )
 
 
@@ -84,10 +120,16 @@ class SpringNetwork:
         Total number of DOFs (the cells' and any extra, such as plates').
     beam_eigenstrain : ndarray, optional
         (m,) axial eigenstrain of each beam at eigenstrain multiplier 1.
+    foundation : Foundation, optional
+        Springs tying DOFs to the ground (none by default). The attribute
+        ``foundation`` may also be set after construction, before the first stage.
     """
 
-    def __init__(self, lattice, law: ContactLaw, n_dofs: int, beam_eigenstrain=None):
+    def __init__(
+        self, lattice, law: ContactLaw, n_dofs: int, beam_eigenstrain=None, foundation=None
+    ):
         self.lattice = lattice
+        self.foundation: Foundation | None = foundation
         self.law = law
         self.n_dofs = n_dofs
         m = lattice.n_beams
@@ -221,16 +263,22 @@ class SpringNetwork:
         slip = c.status == SLIP
         # Coulomb force s mu N, with N = -normal spring force
         tangential[slip] = -c.slip_sign[slip] * c.friction[slip] * normal[slip]
-        return SpringForces(beam, normal, tangential, gap, slide)
+        ground = None
+        if self.foundation is not None:
+            ground = self.foundation.stiffness * u[self.foundation.dofs]
+        return SpringForces(beam, normal, tangential, gap, slide, ground)
 
     def internal_force(self, forces: SpringForces) -> np.ndarray:
         """Return the (N,) nodal forces of the springs with `forces`."""
         c = self.contacts
-        return (
+        internal = (
             self.beam_operator_t @ forces.beam
             + c.normal_rows_t @ forces.normal
             + c.tangential_rows_t @ forces.tangential
         )
+        if forces.ground is not None:
+            internal[self.foundation.dofs] += forces.ground
+        return internal
 
     def stored_energy(self, forces: SpringForces) -> float:
         """Return the elastic energy (J) of all springs with `forces`.
@@ -244,6 +292,8 @@ class SpringNetwork:
         closed = c.status != OPEN
         energy += 0.5 * np.sum(forces.normal[closed] ** 2 / c.normal_stiffness[closed])
         energy += 0.5 * np.sum(forces.tangential[closed] ** 2 / c.tangential_stiffness[closed])
+        if forces.ground is not None:
+            energy += 0.5 * float(np.sum(forces.ground**2 / self.foundation.stiffness))
         return float(energy)
 
     def assemble(self, *, without=None) -> sp.csc_matrix:
@@ -265,6 +315,8 @@ class SpringNetwork:
         for operator, weight in families:
             if operator.shape[0]:
                 matrix = matrix + spring_stiffness(operator, weight)
+        if self.foundation is not None:
+            matrix = matrix + self.foundation.matrix(self.n_dofs)
         return sp.csc_matrix(matrix)
 
     def beam_measures(self, forces_a: SpringForces, forces_b: SpringForces):

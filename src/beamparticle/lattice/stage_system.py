@@ -342,11 +342,16 @@ class StageSystem:
     def reaction(self, forces: SpringForces) -> np.ndarray:
         """Internal forces at the prescribed DOFs (the reactions, before applied loads)."""
         c = self.network.contacts
-        return (
+        reaction = (
             self._reaction_rows @ forces.beam
             + self._at_prescribed(c.normal_rows, forces.normal)
             + self._at_prescribed(c.tangential_rows, forces.tangential)
         )
+        if forces.ground is not None:  # a foundation's springs at held DOFs
+            position = self._prescribed_position[self.network.foundation.dofs]
+            hit = position >= 0
+            reaction[position[hit]] += forces.ground[hit]
+        return reaction
 
     def _at_prescribed(self, rows: sp.csr_matrix, values: np.ndarray) -> np.ndarray:
         """``(rows^T values)`` at the prescribed DOFs, from the few entries there."""

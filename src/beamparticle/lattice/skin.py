@@ -1,0 +1,176 @@
+"""A drying skin on its substrate: the plan view of a surface cracking test.
+
+The lattice is the plan view of the skin of a drying face: its out-of-plane
+``thickness`` is the skin depth ``h`` (m), so a beam's section is ``h`` times its
+facet. What lies beneath holds the skin through a shear-lag foundation: each cell is
+tied to the (fixed) substrate by two in-plane springs, on ``ux`` and ``uy``, of
+stiffness ``k A_i`` (N/m), ``A_i`` the cell's area (m^2) and ``k`` the foundation
+stiffness per unit area (N/m^3, a shear stress per unit of slip):
+
+    k = G_s / h,    G_s = E_s / (2 (1 + nu_s))
+
+the shear of a substrate layer as deep as the skin carrying the slip between skin and
+substrate (:func:`shear_lag_stiffness`). The shear-lag length of the foundation is
+``l_s = sqrt(E h / k)`` with ``E`` the skin's modulus (:func:`shear_lag_length`);
+within about ``l_s`` of a free edge or a crack the skin relaxes.
+
+Far from the edges a bonded skin under a uniform shrinkage ``eps_sh < 0`` does not
+move: the eigenstrain forces on a cell of the Voronoi mesh sum to
+``E_b h eps_sh sum_f L_f n_f = 0`` (its facets form a closed polygon, each beam being
+normal to its facet), and act along the beam axes (no moment). Every beam there has
+the mechanical strain ``-eps_sh`` and no rotation, so its failure index is
+``(-eps_sh / eps_cr)^p`` and the first break comes at ``-eps_sh = eps_cr`` (the
+weakest threshold when the thresholds scatter): :func:`far_field_onset`. The
+far-field stress is then equibiaxial, ``sigma = E_b (-eps_sh)`` (the Love-Weber mean
+of the beam forces: the kites ``L_f l / 2`` of the beams tile the area), which is
+``E / (1 - nu) (-eps_sh)`` of the homogenised lattice.
+
+A skin with ``restraint = "free"`` has no foundation; free edges are then held at one
+cell (its three DOFs: statically determinate), so that a uniform shrinkage contracts
+it without any stress. Held edges (a wall cast on a slab, a lift on the lift below)
+hold the three DOFs of the cells touching them.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from beamparticle.lattice.contact import ContactLaw
+from beamparticle.lattice.failure import FailureCriterion
+from beamparticle.lattice.fracture import FractureOptions, FractureResult, FractureSolver, Stage
+from beamparticle.lattice.model import Lattice, cell_dofs
+from beamparticle.lattice.springs import Foundation
+
+__all__ = [
+    "EDGES",
+    "SkinRestraint",
+    "shear_lag_stiffness",
+    "shear_lag_length",
+    "skin_foundation",
+    "held_dofs",
+    "far_field_onset",
+    "skin_stages",
+    "run_skin",
+]
+
+#: the edges of the patch that can be held
+EDGES = ("left", "right", "bottom", "top")
+
+
+@dataclass(frozen=True)
+class SkinRestraint:
+    """How the skin is held: ``stiffness`` the foundation stiffness per unit area k
+    (N/m^3; 0 for a free skin) and the ``held_edges`` (names of :data:`EDGES`)."""
+
+    stiffness: float = 0.0
+    held_edges: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        if not self.stiffness >= 0:
+            raise ValueError(f"the foundation stiffness must be >= 0, got {self.stiffness}")
+        unknown = set(self.held_edges) - set(EDGES)
+        if unknown:
+            raise ValueError(f"unknown edges {sorted(unknown)}: expected some of {EDGES}")
+
+    @property
+    def bonded(self) -> bool:
+        return self.stiffness > 0
+
+
+def shear_lag_stiffness(
+    substrate_modulus: float, substrate_poisson_ratio: float, skin_depth: float
+) -> float:
+    """Return ``k = G_s / h`` (N/m^3), ``G_s = E_s / (2 (1 + nu_s))``.
+
+    >>> round(shear_lag_stiffness(30e9, 0.2, 0.005) / 1e12, 3)
+    2.5
+    """
+    shear_modulus = substrate_modulus / (2.0 * (1.0 + substrate_poisson_ratio))
+    return shear_modulus / skin_depth
+
+
+def shear_lag_length(skin_modulus: float, skin_depth: float, stiffness: float) -> float:
+    """Return the shear-lag length ``sqrt(E h / k)`` (m) of a skin on its foundation.
+
+    >>> round(shear_lag_length(30e9, 0.005, 2.5e12), 5)
+    0.00775
+    """
+    return float(np.sqrt(skin_modulus * skin_depth / stiffness))
+
+
+def skin_foundation(lattice: Lattice, stiffness: float) -> Foundation:
+    """Return the foundation tying every cell's ``ux`` and ``uy`` with ``k A_i`` (N/m)."""
+    cells = np.arange(lattice.n_cells)
+    dofs = np.column_stack([3 * cells, 3 * cells + 1]).ravel()
+    return Foundation(dofs, np.repeat(stiffness * lattice.cell_area, 2))
+
+
+def held_dofs(lattice: Lattice, restraint: SkinRestraint) -> np.ndarray:
+    """Return the DOFs held by `restraint`: the three DOFs of the cells on its held
+    edges; for a free skin with free edges, those of the cell nearest the centre (a
+    statically determinate hold)."""
+    cells = [lattice.face_cells(edge) for edge in restraint.held_edges]
+    if not cells and not restraint.bonded:
+        centre = 0.5 * (lattice.positions.min(axis=0) + lattice.positions.max(axis=0))
+        cells = [[int(np.argmin(np.linalg.norm(lattice.positions - centre, axis=1)))]]
+    if not cells:
+        return np.zeros(0, dtype=np.int64)
+    return cell_dofs(np.unique(np.concatenate(cells)).astype(np.int64))
+
+
+def far_field_onset(criterion: FailureCriterion, beams=None) -> float:
+    """Return the shrinkage magnitude ``-eps_sh`` at which the first far-field beam of a
+    bonded skin breaks: the smallest critical strain of `beams` (default all)."""
+    critical = np.atleast_1d(np.asarray(criterion.critical_strain, dtype=float))
+    if beams is not None and critical.size > 1:
+        critical = critical[beams]
+    return float(critical.min())
+
+
+def skin_stages(
+    held: np.ndarray, increments: Sequence[float], names: Sequence[str]
+) -> list[Stage]:
+    """Return one shrinkage stage per increment of the eigenstrain multiplier.
+
+    Stage ``k`` raises the multiplier by ``increments[k]`` with the `held` DOFs fixed;
+    the stages in a row follow the multiplier from 0 to ``sum(increments)``.
+    """
+    return [
+        Stage(name, prescribed=np.asarray(held, dtype=np.int64), eigen_rate=1.0, end=float(step))
+        for name, step in zip(names, increments, strict=True)
+    ]
+
+
+def run_skin(
+    lattice: Lattice,
+    criterion: FailureCriterion,
+    law: ContactLaw,
+    restraint: SkinRestraint,
+    beam_eigenstrain: np.ndarray,
+    *,
+    increments: Sequence[float] = (1.0,),
+    names: Sequence[str] | None = None,
+    options: FractureOptions | None = None,
+    progress=None,
+    observer=None,
+) -> FractureResult:
+    """Shrink the skin: the eigenstrain ``eta beam_eigenstrain`` with ``eta`` from 0 to
+    ``sum(increments)``, one stage per increment (named `names`, default
+    ``shrinkage_1 ...``), on the foundation and held edges of `restraint`."""
+    solver = FractureSolver(
+        lattice,
+        criterion,
+        law,
+        beam_eigenstrain=beam_eigenstrain,
+        options=options,
+        progress=progress,
+        observer=observer,
+    )
+    if restraint.bonded:
+        # set before the first stage: every stage system assembles it
+        solver.network.foundation = skin_foundation(lattice, restraint.stiffness)
+    names = names or [f"shrinkage_{k + 1}" for k in range(len(increments))]
+    return solver.run(skin_stages(held_dofs(lattice, restraint), increments, names))
