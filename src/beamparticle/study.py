@@ -52,6 +52,7 @@ REGISTRY: dict[str, str] = {
     "mazars_uniaxial": "beamparticle.studies.mazars:UNIAXIAL",
     "mazars_bending": "beamparticle.studies.mazars:BENDING",
     "drying_damage": "beamparticle.studies.mazars:DRYING_DAMAGE",
+    "surface_cracking": "beamparticle.studies.surface:STUDY",
 }
 
 

@@ -53,6 +53,8 @@ __all__ = [
     "held_dofs",
     "far_field_onset",
     "skin_stages",
+    "SkinLoading",
+    "skin_loading",
     "run_skin",
 ]
 
@@ -135,13 +137,80 @@ def skin_stages(
 ) -> list[Stage]:
     """Return one shrinkage stage per increment of the eigenstrain multiplier.
 
-    Stage ``k`` raises the multiplier by ``increments[k]`` with the `held` DOFs fixed;
-    the stages in a row follow the multiplier from 0 to ``sum(increments)``.
+    Stage ``k`` changes the multiplier by ``increments[k]`` (a negative increment: the
+    skin swells back, as when the substrate catches up with it; zero: a stage at rest)
+    with the `held` DOFs fixed; the stages in a row follow the multiplier from 0 to
+    ``sum(increments)``.
     """
+    held = np.asarray(held, dtype=np.int64)
     return [
-        Stage(name, prescribed=np.asarray(held, dtype=np.int64), eigen_rate=1.0, end=float(step))
+        Stage(name, prescribed=held, eigen_rate=float(np.sign(step)), end=abs(float(step)))
         for name, step in zip(names, increments, strict=True)
     ]
+
+
+@dataclass(frozen=True)
+class SkinLoading:
+    """A shrinkage history cut into monotone stages.
+
+    ``reference`` the eigenstrain at multiplier 1 (the largest magnitude of the
+    history); per stage: its ``names``, the multiplier ``increments``, and its start and
+    end times ``starts``, ``ends`` (s); ``samples`` the (times, multipliers) of the
+    history, for mapping a stage's load back to time; ``output_stages`` the stage that
+    ends at each output time.
+    """
+
+    reference: float
+    names: tuple[str, ...]
+    increments: np.ndarray
+    starts: np.ndarray
+    ends: np.ndarray
+    samples: tuple[np.ndarray, np.ndarray]
+    output_stages: dict[float, str]
+
+    def time_of(self, stage: str, load: float) -> float:
+        """The time (s) at load parameter `load` of `stage` (linear in the history)."""
+        k = self.names.index(stage)
+        times, eta = self.samples
+        inside = (times >= self.starts[k]) & (times <= self.ends[k])
+        t, e = times[inside], eta[inside]
+        start = float(np.sum(self.increments[:k]))
+        target = start + np.sign(self.increments[k]) * load
+        if self.increments[k] == 0 or t.size < 2:
+            return float(self.ends[k])
+        order = np.argsort(e)
+        return float(np.interp(target, e[order], t[order]))
+
+
+def skin_loading(times, strain, output_times) -> SkinLoading:
+    """Cut the history `strain` (k,) at `times` (s, from the start of drying; a first
+    sample at ``t = 0`` of zero strain is assumed when missing) into stages: one
+    between consecutive output times, split further where the strain turns back.
+
+    >>> loading = skin_loading([0, 1, 2, 3], [0, -2e-4, -4e-4, -3e-4], [2, 3])
+    >>> loading.reference, loading.names, [round(float(d), 12) for d in loading.increments]
+    (-0.0004, ('drying_1', 'drying_2'), [1.0, -0.25])
+    >>> round(loading.time_of("drying_1", 0.25), 6), loading.output_stages
+    (0.5, {2.0: 'drying_1', 3.0: 'drying_2'})
+    """
+    times = np.asarray(times, dtype=float)
+    strain = np.asarray(strain, dtype=float)
+    if times[0] > 0:
+        times, strain = np.r_[0.0, times], np.r_[0.0, strain]
+    reference = float(strain[np.argmax(np.abs(strain))])
+    if reference == 0:
+        reference = -1.0  # no shrinkage at all: any reference, the multiplier stays 0
+    eta = strain / reference
+    outputs = np.asarray(sorted(float(t) for t in output_times))
+    # the history's turning points, then the output times
+    slope = np.sign(np.diff(eta))
+    turns = times[1:-1][(slope[1:] * slope[:-1]) < 0]
+    cuts = np.unique(np.r_[turns[turns < outputs[-1]], outputs])
+    starts = np.r_[0.0, cuts[:-1]]
+    at = np.interp(np.r_[0.0, cuts], times, eta)
+    names = tuple(f"drying_{k + 1}" for k in range(len(cuts)))
+    output_stages = {float(t): names[int(np.searchsorted(cuts, t))] for t in outputs}
+    return SkinLoading(reference, names, np.diff(at), starts, cuts, (times, eta), output_stages)
 
 
 def run_skin(

@@ -1,0 +1,474 @@
+"""Study ``surface_cracking``: the plan view of a drying face and its crack network.
+
+The glue from the study file to the models (the physics is documented in
+:mod:`beamparticle.lattice.skin` and :mod:`beamparticle.coupling.skin`):
+
+1. the FE drying of a section through the depth (``[drying]``; the section is
+   ``SECTION_WIDTH`` wide and ``surface.substrate_depth`` deep, drying through its top
+   face, its other faces sealed: a one-dimensional drying);
+2. the skin's shrinkage relative to the substrate beneath it at every time step of
+   the drying (``skin_shrinkage.csv``, ``skin_shrinkage.png``);
+3. the plan-view lattice of the patch (``surface.width x surface.height``, thickness
+   the skin depth), bonded to its substrate by the shear-lag foundation
+   ``k = G_s / h`` or free, with held edges; the shrinkage followed in stages from
+   the start of drying to the end, cut at the output times (and where the history
+   turns back);
+4. at each output time: the crack pattern (``patterns/t_<days>d.png``, ``.vtu``), the
+   crack length per unit area and mean opening, and the pattern rendered at
+   ``output.pixel_size`` (each crack drawn at its opening, at least
+   ``output.min_crack_width``, default one pixel: a lattice opening of a few µm is
+   far below a 50 µm pixel) and measured by the image pipeline of ``analyze-image``
+   (:func:`beamparticle.imaging.pipeline.analyze_cracks`, default options):
+   ``statistics_vs_time.csv`` and ``.png``;
+5. at the end: ``regions.csv`` and ``distribution.csv`` at the top of the run
+   directory, the full analysis (figures, its own ``summary.json``) in
+   ``image_analysis/``, the rendered image ``rendered_cracks.png``,
+   ``crack_openings.csv``, ``crack_pattern.png``, ``events.csv``, ``breaks.csv``
+   (time of each break) and the summary keys of ``analyze-image`` (Weibull shape and
+   scale with their intervals, KS test) beside the study's.
+
+Under a uniform shrinkage a bonded skin deforms affinely far from its edges: which
+beam breaks first would be decided by round-off. The heterogeneity that makes the
+pattern is a scatter of the beam thresholds, a Weibull factor of modulus
+``failure.threshold_weibull_modulus`` (default 8 in this study, an assumed scatter
+of a concrete skin, not identified on tests).
+"""
+
+from __future__ import annotations
+
+import shutil
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from beamparticle.config import (
+    ContactConfig,
+    FailureConfig,
+    LatticeConfig,
+    MaterialConfig,
+    Section,
+    SolverConfig,
+    StudyConfig,
+)
+from beamparticle.coupling.skin import skin_shrinkage_history
+from beamparticle.drying import DryingConfig, simulate_drying
+from beamparticle.drying.figures import save_figures as save_drying_figures
+from beamparticle.errors import invalid
+from beamparticle.geometry.specimen import Specimen
+from beamparticle.imaging.pipeline import PIXEL_SIZE_RANGE, AnalysisOptions, analyze_cracks
+from beamparticle.imaging.render import render_cracks
+from beamparticle.io import write_csv
+from beamparticle.io.surface_figures import (
+    plot_crack_segments,
+    plot_skin_shrinkage,
+    plot_statistics_vs_time,
+)
+from beamparticle.lattice.fracture import FractureOptions
+from beamparticle.lattice.skin import (
+    SkinRestraint,
+    far_field_onset,
+    run_skin,
+    shear_lag_length,
+    shear_lag_stiffness,
+    skin_loading,
+)
+from beamparticle.lattice.stages import write_snapshot
+from beamparticle.lattice.surface_cracks import surface_cracks
+from beamparticle.sections import with_updates
+from beamparticle.studies.common import (
+    QUICK_CELLS,
+    contact_law_from_config,
+    criterion_from_config,
+    lattice_for_study,
+)
+from beamparticle.studies.drying import QUICK_COARSENING
+from beamparticle.study import ProblemSize, Study
+
+__all__ = ["SurfaceConfig", "SurfaceOutputConfig", "SurfaceStudyConfig", "STUDY", "quick"]
+
+DAY = 86400.0
+#: width (m) of the drying section through the depth (sealed sides: a 1D drying)
+SECTION_WIDTH = 0.01
+#: quick runs: the patch at most this wide and high (m)
+QUICK_PATCH = 0.06
+#: the default threshold scatter of this study (see the module docstring)
+SKIN_WEIBULL_MODULUS = 8.0
+
+Edge = Literal["left", "right", "bottom", "top"]
+
+
+class SurfaceConfig(Section):
+    """The patch of skin, its depth, what holds it (lengths in m, moduli in Pa)."""
+
+    width: float = Field(0.15, gt=0, description="patch side along x (m)")
+    height: float = Field(0.15, gt=0, description="patch side along y (m)")
+    skin_depth: float = Field(0.005, gt=0, description="depth h of the skin (m)")
+    substrate_depth: float = Field(
+        0.10, gt=0, description="depth of the drying section under the face (m)"
+    )
+    restraint: Literal["bonded", "free"] = Field(
+        "bonded", description="bonded: shear-lag foundation k = G_s / h; free: none"
+    )
+    held_edges: tuple[Edge, ...] = Field(
+        (), strict=False, description="edges whose cells are held (a wall on its slab)"
+    )
+    drying_edges: tuple[Edge, ...] = Field(
+        (), strict=False, description="edges that dry as well as the face (not available yet)"
+    )
+    substrate_young_modulus: float | None = Field(
+        None, gt=0, description="E_s of the substrate (Pa); default [material] young_modulus"
+    )
+    substrate_poisson_ratio: float | None = Field(
+        None, gt=-1, lt=0.5, description="nu_s of the substrate; default [material]"
+    )
+
+    @model_validator(mode="after")
+    def _consistent(self) -> SurfaceConfig:
+        if self.skin_depth >= self.substrate_depth:
+            raise invalid(
+                "skin_depth",
+                f"less than substrate_depth = {self.substrate_depth} m",
+                self.skin_depth,
+            )
+        for key in ("held_edges", "drying_edges"):
+            edges = getattr(self, key)
+            if len(set(edges)) != len(edges):
+                raise invalid(key, "each edge at most once", list(edges))
+        if self.drying_edges:
+            raise invalid(
+                "drying_edges",
+                "[] (the drying of the edges, an in-plane field, is not available yet: "
+                "the face dries alone)",
+                list(self.drying_edges),
+            )
+        return self
+
+
+class SurfaceFailureConfig(FailureConfig):
+    """The failure criterion, with a threshold scatter by default (see the study)."""
+
+    threshold_weibull_modulus: float | None = Field(
+        SKIN_WEIBULL_MODULUS, gt=0, description="Weibull modulus of the threshold factors"
+    )
+
+
+class SurfaceOutputConfig(Section):
+    """Output times (s), the rendering of the pattern and its image analysis."""
+
+    times: list[float] | None = Field(
+        None, description="output times (s); default the [drying] output times"
+    )
+    pixel_size: float = Field(
+        50e-6,
+        ge=PIXEL_SIZE_RANGE[0],
+        le=PIXEL_SIZE_RANGE[1],
+        description="pixel of the rendered image (m): the reference study's camera",
+    )
+    min_crack_width: float | None = Field(
+        None, gt=0, description="narrowest crack drawn (m); default one pixel"
+    )
+    analyze: Literal["all", "final"] = Field(
+        "all", description="image analysis at every output time, or at the end only"
+    )
+    ks_samples: int = Field(
+        199, ge=0, le=100_000, description="Monte Carlo samples of the KS p-value"
+    )
+
+
+def _lattice_default() -> LatticeConfig:
+    return LatticeConfig(cell_size=0.001)
+
+
+def _drying_default() -> DryingConfig:
+    return DryingConfig(drying_faces=["top"])
+
+
+class SurfaceStudyConfig(StudyConfig):
+    """Top-level model of a ``study = "surface_cracking"`` file."""
+
+    surface: SurfaceConfig = Field(default_factory=SurfaceConfig)
+    material: MaterialConfig = Field(default_factory=MaterialConfig)
+    lattice: LatticeConfig = Field(default_factory=_lattice_default)
+    failure: SurfaceFailureConfig = Field(default_factory=SurfaceFailureConfig)
+    contact: ContactConfig = Field(default_factory=ContactConfig)
+    drying: DryingConfig = Field(default_factory=_drying_default)
+    solver: SolverConfig = Field(default_factory=SolverConfig)
+    output: SurfaceOutputConfig = Field(default_factory=SurfaceOutputConfig)
+
+    @model_validator(mode="after")
+    def _sections_fit(self) -> SurfaceStudyConfig:
+        smallest = min(self.surface.width, self.surface.height)
+        if self.lattice.cell_size > smallest / 4:
+            raise invalid(
+                "lattice.cell_size",
+                f"at most a quarter of the smallest patch side ({smallest / 4:g} m)",
+                self.lattice.cell_size,
+            )
+        given = "drying_faces" in self.drying.model_fields_set
+        if given and list(self.drying.drying_faces) != ["top"]:
+            raise invalid(
+                "drying.drying_faces",
+                "['top'] (the section through the depth dries through the face; "
+                "drying edges are surface.drying_edges)",
+                list(self.drying.drying_faces),
+            )
+        if self.output.times is not None:
+            times = self.output.times
+            if not times:
+                raise invalid("output.times", "at least one time", times)
+            for time in times:
+                if not 0 < time <= self.drying.duration:
+                    raise invalid(
+                        "output.times",
+                        f"times in (0, drying.duration = {self.drying.duration:g} s]",
+                        time,
+                    )
+            if any(b <= a for a, b in zip(times, times[1:], strict=False)):
+                raise invalid("output.times", "strictly increasing times", times)
+        return self
+
+    @property
+    def output_times(self) -> tuple[float, ...]:
+        if self.output.times is not None:
+            return tuple(self.output.times)
+        return self.drying.resolved_output_times
+
+
+def quick(config: SurfaceStudyConfig) -> SurfaceStudyConfig:
+    """Cells twice as large, the patch at most QUICK_PATCH a side, a coarser drying."""
+    drying = config.drying.coarsened(QUICK_COARSENING).model_dump()
+    drying["drying_faces"] = ["top"]
+    return with_updates(
+        config,
+        {
+            "lattice.cell_size": config.lattice.cell_size * QUICK_CELLS,
+            "surface.width": min(config.surface.width, QUICK_PATCH),
+            "surface.height": min(config.surface.height, QUICK_PATCH),
+            "drying": drying,
+        },
+    )
+
+
+def size(config: SurfaceStudyConfig) -> ProblemSize:
+    cells = config.surface.width * config.surface.height / config.lattice.cell_size**2
+    return ProblemSize(cells=cells, cell_key="lattice.cell_size")
+
+
+def _restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
+    surface, material = config.surface, config.material
+    modulus = surface.substrate_young_modulus or material.young_modulus
+    poisson = (
+        material.poisson_ratio
+        if surface.substrate_poisson_ratio is None
+        else surface.substrate_poisson_ratio
+    )
+    k = shear_lag_stiffness(modulus, poisson, surface.skin_depth)
+    stiffness = k if surface.restraint == "bonded" else 0.0
+    return SkinRestraint(stiffness, tuple(surface.held_edges)), k
+
+
+def _label(time: float) -> str:
+    return f"t_{time / DAY:07.2f}d".replace(".", "_")
+
+
+def _analyze(cracks, extent, config: SurfaceStudyConfig, rng):
+    """Render `cracks` and run the image pipeline on the picture; return both."""
+    image = render_cracks(
+        cracks.segments,
+        cracks.openings,
+        pixel_size=config.output.pixel_size,
+        extent=extent,
+        min_width=config.output.min_crack_width,
+    )
+    options = AnalysisOptions(
+        pixel_size=config.output.pixel_size, ks_samples=config.output.ks_samples
+    )
+    return image, analyze_cracks(image, options, rng=rng)
+
+
+def _write_grey(path, image: np.ndarray) -> None:
+    """Write the grey `image` (values in [0, 1]) as a 16-bit grey PNG (lossless enough
+    for the analysis to find the same regions in the file)."""
+    from skimage import io
+
+    io.imsave(path, np.round(np.clip(image, 0, 1) * 65535).astype(np.uint16), check_contrast=False)
+
+
+def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) -> dict:
+    """Dry the section, shrink the skin, write patterns, statistics and the image analysis."""
+    rng = np.random.default_rng(config.seed)
+    surface = config.surface
+    # 1-2. the drying through the depth and the skin's relative shrinkage
+    section = Specimen(SECTION_WIDTH, surface.substrate_depth, 1.0)
+    drying_config = config.drying.model_copy(update={"drying_faces": ["top"]})
+    drying = (drying_solver or simulate_drying)(section, drying_config, progress=progress)
+    drying_dir = run_dir.path("drying/mass_loss.csv").parent
+    drying.save(drying_dir)
+    save_drying_figures(drying, drying_dir)
+    history = skin_shrinkage_history(
+        drying,
+        drying.step_times,
+        skin_depth=surface.skin_depth,
+        face_y=surface.substrate_depth,
+        x=SECTION_WIDTH / 2,
+    )
+    write_csv(run_dir.path("skin_shrinkage.csv"), history.columns())
+    plot_skin_shrinkage(history.columns(), run_dir.path("skin_shrinkage.png"))
+    output_times = config.output_times
+    loading = skin_loading(history.times, history.relative, output_times)
+    # 3. the skin
+    patch = Specimen(surface.width, surface.height, surface.skin_depth)
+    lattice, properties = lattice_for_study(
+        patch, config.lattice, config.material, rng=rng, progress=progress
+    )
+    criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
+    restraint, k = _restraint(config)
+    eigenstrain = np.full(lattice.n_beams, loading.reference)
+    result = run_skin(
+        lattice,
+        criterion,
+        contact_law_from_config(config.contact),
+        restraint,
+        eigenstrain,
+        increments=loading.increments,
+        names=loading.names,
+        options=FractureOptions(backend=config.solver.backend),
+        progress=progress,
+    )
+    result.save(run_dir.staging)
+    breaks = result.kind == "break"
+    break_times = np.array(
+        [
+            loading.time_of(s, lam)
+            for s, lam in zip(result.stage[breaks], result.load[breaks], strict=True)
+        ]
+    )
+    write_csv(
+        run_dir.path("breaks.csv"),
+        {
+            "beam": result.beam[breaks],
+            "stage": result.stage[breaks],
+            "time_s": break_times,
+            "stable": result.stable[breaks],
+        },
+    )
+    # 4. the output times
+    extent = tuple(float(v) for v in lattice.specimen.bounds)
+    area = surface.width * surface.height
+    eta_end = np.cumsum(loading.increments)
+    rows, final = [], None
+    analysis_rng = np.random.default_rng(config.seed)
+    for index, time in enumerate(output_times):
+        stage = loading.output_stages[float(time)]
+        end = result.stage_ends.get(stage)
+        if end is None:  # the run stopped before
+            break
+        cracks = surface_cracks(lattice, end.intact, end.facet_gap)
+        label = _label(time)
+        plot_crack_segments(
+            cracks.segments,
+            extent,
+            run_dir.path(f"patterns/{label}.png"),
+            title=f"cracks after {time / DAY:g} days ({cracks.count} broken facets)",
+        )
+        eta = float(eta_end[loading.names.index(stage)])
+        write_snapshot(
+            run_dir.path(f"patterns/{label}.vtu"), lattice, end.u, end.intact, eta * eigenstrain
+        )
+        row = {
+            "time_s": float(time),
+            "relative_strain": history.at(time),
+            "n_broken_beams": cracks.count,
+            "crack_length_per_area_m_per_m2": cracks.length_density(area),
+            "mean_opening_m": cracks.mean_opening(),
+        }
+        last = index == len(output_times) - 1
+        if config.output.analyze == "all" or last:
+            image, analysis = _analyze(cracks, extent, config, analysis_rng)
+            stats = analysis.results()
+            row.update(
+                {
+                    "n_regions": stats["n_regions"],
+                    "mean_equivalent_radius_m": stats["mean_equivalent_radius_m"],
+                    "weibull_shape": stats["weibull_shape"],
+                    "weibull_scale_m": stats["weibull_scale_m"],
+                }
+            )
+            final = (time, cracks, image, analysis)
+        rows.append(row)
+    columns = {
+        key: np.array([np.nan if row.get(key) is None else row[key] for row in rows], dtype=float)
+        for key in (
+            "time_s",
+            "relative_strain",
+            "n_broken_beams",
+            "crack_length_per_area_m_per_m2",
+            "mean_opening_m",
+            "n_regions",
+            "mean_equivalent_radius_m",
+            "weibull_shape",
+            "weibull_scale_m",
+        )
+    }
+    write_csv(run_dir.path("statistics_vs_time.csv"), columns)
+    if rows:
+        plot_statistics_vs_time(columns, run_dir.path("statistics_vs_time.png"))
+    summary = {
+        "n_cells": lattice.n_cells,
+        "n_beams": lattice.n_beams,
+        "beam_modulus": properties.beam_modulus,
+        "inertia_factor": properties.inertia_factor,
+        "foundation_stiffness_N_per_m3": restraint.stiffness,
+        "shear_lag_length_m": shear_lag_length(properties.beam_modulus, surface.skin_depth, k)
+        if restraint.bonded
+        else None,
+        "far_field_onset_strain": -far_field_onset(criterion),
+        "final_relative_strain": history.at(output_times[-1]),
+        "largest_relative_strain": loading.reference,
+        "n_broken_beams": int(np.count_nonzero(~result.intact)),
+        "n_events": int(result.kind.size),
+        "energy_balance_error": result.energy_balance_error,
+        "stop_reason": str(result.stop_reason),
+        "stop_detail": result.stop_detail,
+        "released_fragments": result.released_fragments,
+        "n_solves": result.n_solves,
+        "n_factorizations": result.n_factorizations,
+        "first_break_time_s": float(break_times[0]) if break_times.size else None,
+    }
+    # 5. the end
+    if final is not None:
+        time, cracks, image, analysis = final
+        write_csv(run_dir.path("crack_openings.csv"), cracks.columns())
+        plot_crack_segments(
+            cracks.segments,
+            extent,
+            run_dir.path("crack_pattern.png"),
+            title=f"surface cracks after {time / DAY:g} days",
+        )
+        _write_grey(run_dir.path("rendered_cracks.png"), image)
+        analysis.save(
+            run_dir.path("image_analysis/summary.json").parent,
+            metadata={"command": "surface_cracking", "time_s": float(time)},
+        )
+        for name in ("regions.csv", "distribution.csv"):  # the tables at the top as well
+            shutil.copyfile(run_dir.path(f"image_analysis/{name}"), run_dir.path(name))
+        summary.update(
+            {
+                "crack_length_per_area_m_per_m2": cracks.length_density(area),
+                "mean_opening_m": cracks.mean_opening(),
+                "analysis_time_s": float(time),
+            }
+        )
+        summary.update(analysis.results())
+    return summary
+
+
+STUDY = Study(
+    "surface_cracking",
+    SurfaceStudyConfig,
+    run,
+    "plan view of a drying skin on its substrate: crack network and its image statistics",
+    quick=quick,
+    size=size,
+)

@@ -1,0 +1,102 @@
+"""examples/surface_cracking.toml runs through the command line in quick mode; a skin that
+shrinks enough cracks into closed cells, measured like a photograph; bad inputs end in
+one line."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from tests.cli_helpers import EXAMPLES, beamparticle, beamparticle_in_process
+
+EXAMPLE = EXAMPLES / "surface_cracking.toml"
+
+#: the keys of analyze-image's results, also in a surface cracking run's summary
+ANALYSIS_KEYS = (
+    "n_regions",
+    "mean_equivalent_radius_m",
+    "weibull_shape",
+    "weibull_shape_interval",
+    "weibull_scale_m",
+    "weibull_scale_interval_m",
+    "weibull_confidence",
+    "ks_statistic",
+    "ks_pvalue",
+    "crack_length_density_m_per_m2",
+)
+
+
+def test_surface_cracking_example_quick(tmp_path):
+    out = tmp_path / "run"
+    result = beamparticle("run", str(EXAMPLE), "--quick", "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    for name in (
+        "summary.json",
+        "regions.csv",
+        "distribution.csv",
+        "crack_pattern.png",
+        "rendered_cracks.png",
+        "crack_openings.csv",
+        "statistics_vs_time.csv",
+        "statistics_vs_time.png",
+        "skin_shrinkage.csv",
+        "events.csv",
+        "breaks.csv",
+        "image_analysis/summary.json",
+        "patterns/t_0365_00d.vtu",
+        "patterns/t_0365_00d.png",
+        "drying/mass_loss.csv",
+    ):
+        assert (out / name).is_file(), name
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["study"] == "surface_cracking" and summary["quick"] is True
+    results = summary["results"]
+    assert set(ANALYSIS_KEYS) <= set(results)
+    assert results["energy_balance_error"] < 1e-9
+    # the skin shrinks relative to its substrate: a contraction, largest before the end
+    assert results["largest_relative_strain"] < 0
+    with (out / "statistics_vs_time.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [float(r["time_s"]) for r in rows] == [86400.0 * d for d in (1, 7, 28, 90, 365)]
+    broken = [float(r["n_broken_beams"]) for r in rows]
+    assert broken == sorted(broken)  # cracks stay
+
+
+def test_a_skin_that_shrinks_enough_cracks_into_cells_measured_like_a_photograph(tmp_path):
+    """A stronger shrinkage (k_sh four times the default) on a free-edged bonded skin:
+    a network of closed cells, whose statistics are those of analyze-image run on the
+    rendered picture."""
+    study = tmp_path / "strong.toml"
+    study.write_text(
+        'study = "surface_cracking"\n'
+        "[surface]\nwidth = 0.06\nheight = 0.06\nskin_depth = 0.005\n"
+        "[lattice]\ncell_size = 0.001\n"
+        "[drying]\nshrinkage_coefficient = 4e-3\nduration = 2419200.0\n"
+        "[output]\nanalyze = 'final'\nks_samples = 0\n"
+    )
+    out = tmp_path / "run"
+    result = beamparticle_in_process("run", str(study), "--out", str(out))
+    assert result.returncode == 0, result.stderr
+    results = json.loads((out / "summary.json").read_text())["results"]
+    assert results["n_regions"] >= 5
+    assert results["weibull_shape"] > 0 and len(results["weibull_shape_interval"]) == 2
+    # the same pipeline on the written picture gives the same regions
+    image = out / "rendered_cracks.png"
+    again = beamparticle_in_process(
+        "analyze-image", str(image), "--pixel-size", "50e-6", "--ks-samples", "0",
+        "--no-figures", "--out", str(tmp_path / "analysis"),
+    )  # fmt: skip
+    assert again.returncode == 0, again.stderr
+    photo = json.loads((tmp_path / "analysis" / "summary.json").read_text())["results"]
+    assert photo["n_regions"] == results["n_regions"]
+    assert photo["mean_equivalent_radius_m"] == pytest.approx(
+        results["mean_equivalent_radius_m"], rel=1e-6
+    )
+    # no break before the relative strain reaches 0.9 times the far-field onset
+    with (out / "skin_shrinkage.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    times = np.array([float(r["time_s"]) for r in rows])
+    strain = np.array([float(r["relative_strain"]) for r in rows])
+    near_onset = times[np.argmax(strain <= 0.9 * results["far_field_onset_strain"])]
+    assert results["first_break_time_s"] >= near_onset
