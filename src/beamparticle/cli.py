@@ -207,10 +207,12 @@ def full_app() -> typer.Typer:
     if not _REGISTERED:
         from beamparticle.commands.analyze_image import analyze_image
         from beamparticle.commands.campaign import campaign
+        from beamparticle.commands.compare_cracks import compare_cracks
 
         app.command("analyze-image")(analyze_image)
         app.command("campaign")(campaign)
-        _REGISTERED.extend(["analyze-image", "campaign"])
+        app.command("compare-cracks")(compare_cracks)
+        _REGISTERED.extend(["analyze-image", "campaign", "compare-cracks"])
     return app
 
 

@@ -1,0 +1,136 @@
+"""The ``beamparticle compare-cracks A B`` command: two crack-cell statistics side by side.
+
+A and B are each a photograph (analysed with the default options of ``analyze-image``
+at ``--pixel-size``), a ``regions.csv`` table, or a run directory holding one (the
+output of ``analyze-image`` or of a ``surface_cracking`` study). The run directory
+gets ``summary.json`` (both Weibull fits with their intervals, the two-sample KS test
+``ks_statistic``, ``ks_pvalue``, and the verdict at ``--level``), the radii of both
+(``radii_a.csv``, ``radii_b.csv``) and ``radius_comparison.png`` (histograms and
+CDFs of both on one figure).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from beamparticle.errors import InputError
+
+EXIT_INPUT_ERROR = 2
+
+__all__ = ["compare_cracks", "radii_of"]
+
+
+def radii_of(source: Path, *, pixel_size: float, seed: int):
+    """Return the equivalent radii (m) of `source`: a run directory or ``regions.csv``
+    (its ``equivalent_radius_m`` column), else an image analysed by the pipeline."""
+    import numpy as np
+
+    from beamparticle.io import read_csv
+
+    table = source / "regions.csv" if source.is_dir() else source
+    if source.is_dir() and not table.is_file():
+        raise InputError(
+            "expected a photograph, a regions.csv table or a run directory holding one "
+            "(analyze-image, surface_cracking), got a directory without regions.csv",
+            key=str(source),
+        )
+    if table.suffix.lower() == ".csv":
+        if not table.is_file():
+            raise InputError("cannot read the table: no such file", key=str(table))
+        try:
+            columns = read_csv(table)
+        except (OSError, UnicodeDecodeError, IndexError) as error:
+            raise InputError(f"cannot read the table ({error})", key=str(table)) from None
+        if "equivalent_radius_m" not in columns:
+            raise InputError("expected a column equivalent_radius_m", key=str(table))
+        radii = np.asarray(columns["equivalent_radius_m"], dtype=float)
+    else:
+        from beamparticle.imaging.io import read_image
+        from beamparticle.imaging.pipeline import AnalysisOptions, analyze_cracks
+
+        options = AnalysisOptions(pixel_size=pixel_size)
+        grey = read_image(source)
+        options.check_image(grey.shape)
+        analysis = analyze_cracks(grey, options, rng=np.random.default_rng(seed))
+        radii = analysis.regions.equivalent_radius
+    from beamparticle.imaging.statistics import MIN_SAMPLE
+
+    if radii.size < MIN_SAMPLE or not np.all(np.isfinite(radii) & (radii > 0)):
+        raise InputError(
+            f"expected at least {MIN_SAMPLE} closed regions with positive radii, got {radii.size}",
+            key=str(source),
+        )
+    return radii
+
+
+def compare_cracks(
+    a: Annotated[Path, typer.Argument(help="photograph, regions.csv or run directory")],
+    b: Annotated[Path, typer.Argument(help="photograph, regions.csv or run directory")],
+    pixel_size: Annotated[
+        float,
+        typer.Option("--pixel-size", help="side of a pixel of photographs (m); 50e-6 = 50 µm"),
+    ] = 50e-6,
+    out: Annotated[
+        Path | None,
+        typer.Option("--out", help="run directory (default runs/compare-<A>-<B>-<time>)"),
+    ] = None,
+    overwrite: Annotated[bool, typer.Option("--overwrite", help="replace --out")] = False,
+    level: Annotated[
+        float, typer.Option("--level", help="level of the two-sample test (0.05: 5 %)")
+    ] = 0.05,
+    confidence: Annotated[
+        float, typer.Option("--confidence", help="level of the Weibull intervals")
+    ] = 0.95,
+    seed: Annotated[int, typer.Option("--seed", help="seed of the Monte Carlo draws")] = 0,
+) -> None:
+    """Compare the crack-cell radii of A and B: Weibull fits and a two-sample KS test."""
+    started = time.perf_counter()
+    try:
+        if not 0 < level < 1:
+            raise InputError(f"expected 0 < level < 1, got {level}", key="--level")
+        if not 0 < confidence < 1:
+            raise InputError(f"expected 0 < confidence < 1, got {confidence}", key="--confidence")
+        from beamparticle.imaging.compare import compare_radii
+        from beamparticle.io import RunDirectory, write_csv
+
+        samples = [radii_of(path, pixel_size=pixel_size, seed=seed) for path in (a, b)]
+        comparison = compare_radii(
+            *samples, labels=(a.name or str(a), b.name or str(b)), level=level,
+            confidence=confidence,
+        )  # fmt: skip
+        target = (
+            out or Path("runs") / f"compare-{a.stem}-{b.stem}-{time.strftime('%Y%m%d-%H%M%S')}"
+        )
+        with RunDirectory.create(target, overwrite=overwrite) as run_dir:
+            for name, radii in zip(("a", "b"), samples, strict=True):
+                write_csv(run_dir.path(f"radii_{name}.csv"), {"equivalent_radius_m": radii})
+            comparison.save_figure(run_dir.path("radius_comparison.png"))
+            run_dir.write_json(
+                "summary.json",
+                {
+                    "command": "compare-cracks",
+                    "a": str(a.absolute()),
+                    "b": str(b.absolute()),
+                    "pixel_size": pixel_size,
+                    "results": comparison.results(),
+                    "wall_time_s": time.perf_counter() - started,
+                },
+            )
+    except InputError as error:
+        typer.echo(f"error: {error}", err=True)
+        raise typer.Exit(EXIT_INPUT_ERROR) from None
+    typer.echo(f"compare-cracks: results in {run_dir.final}")
+    results = comparison.results()
+    for name in ("a", "b"):
+        sample = results[name]
+        typer.echo(
+            f"  {name}: {sample['source']}: n = {sample['n_regions']}, "
+            f"weibull_shape = {sample['weibull_shape']:.4g}, "
+            f"weibull_scale_m = {sample['weibull_scale_m']:.4g}"
+        )
+    typer.echo(f"  ks_pvalue = {comparison.ks_pvalue:.4g}")
+    typer.echo(f"  {comparison.verdict}")
