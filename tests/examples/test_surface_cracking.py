@@ -100,3 +100,28 @@ def test_a_skin_that_shrinks_enough_cracks_into_cells_measured_like_a_photograph
     strain = np.array([float(r["relative_strain"]) for r in rows])
     near_onset = times[np.argmax(strain <= 0.9 * results["far_field_onset_strain"])]
     assert results["first_break_time_s"] >= near_onset
+
+
+@pytest.mark.parametrize(
+    ("text", "key"),
+    [
+        ("[surface]\ndrying_edges = ['left']\n", "surface.drying_edges"),
+        ("[surface]\nheld_edges = ['front']\n", "surface.held_edges"),
+        ("[surface]\nheld_edges = ['left', 'left']\n", "surface.held_edges"),
+        ("[surface]\nskin_depth = 0.2\n", "surface.skin_depth"),
+        ("[surface]\nrestraint = 'glued'\n", "surface.restraint"),
+        ("[surface]\nwidht = 0.1\n", "surface.widht"),
+        ("[drying]\ndrying_faces = ['top', 'bottom']\n", "drying.drying_faces"),
+        ("[drying]\nduration = 86400.0\n[output]\ntimes = [172800.0]\n", "output.times"),
+        ("[lattice]\ncell_size = 0.05\n", "lattice.cell_size"),
+        ("[output]\npixel_size = 1.0\n", "output.pixel_size"),
+    ],
+)
+def test_bad_surface_inputs_exit_2_with_one_line_naming_the_key(tmp_path, text, key):
+    study = tmp_path / "bad.toml"
+    study.write_text('study = "surface_cracking"\n' + text)
+    result = beamparticle_in_process("run", str(study), "--out", str(tmp_path / "out"))
+    assert result.returncode == 2
+    assert key in result.stderr, result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out").exists()

@@ -37,6 +37,7 @@ of a concrete skin, not identified on tests).
 from __future__ import annotations
 
 import shutil
+import time
 from typing import Literal
 
 import numpy as np
@@ -217,12 +218,12 @@ class SurfaceStudyConfig(StudyConfig):
             times = self.output.times
             if not times:
                 raise invalid("output.times", "at least one time", times)
-            for time in times:
-                if not 0 < time <= self.drying.duration:
+            for when in times:
+                if not 0 < when <= self.drying.duration:
                     raise invalid(
                         "output.times",
                         f"times in (0, drying.duration = {self.drying.duration:g} s]",
-                        time,
+                        when,
                     )
             if any(b <= a for a, b in zip(times, times[1:], strict=False)):
                 raise invalid("output.times", "strictly increasing times", times)
@@ -268,8 +269,8 @@ def _restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
     return SkinRestraint(stiffness, tuple(surface.held_edges)), k
 
 
-def _label(time: float) -> str:
-    return f"t_{time / DAY:07.2f}d".replace(".", "_")
+def _label(seconds: float) -> str:
+    return f"t_{seconds / DAY:07.2f}d".replace(".", "_")
 
 
 def _analyze(cracks, extent, config: SurfaceStudyConfig, rng):
@@ -287,6 +288,19 @@ def _analyze(cracks, extent, config: SurfaceStudyConfig, rng):
     return image, analyze_cracks(image, options, rng=rng)
 
 
+class _Clock:
+    """Wall time (s) of the parts of a run, summed by name."""
+
+    def __init__(self):
+        self.laps: dict[str, float] = {}
+        self._last = time.perf_counter()
+
+    def lap(self, name: str) -> None:
+        now = time.perf_counter()
+        self.laps[name] = self.laps.get(name, 0.0) + now - self._last
+        self._last = now
+
+
 def _write_grey(path, image: np.ndarray) -> None:
     """Write the grey `image` (values in [0, 1]) as a 16-bit grey PNG (lossless enough
     for the analysis to find the same regions in the file)."""
@@ -299,6 +313,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     """Dry the section, shrink the skin, write patterns, statistics and the image analysis."""
     rng = np.random.default_rng(config.seed)
     surface = config.surface
+    clock = _Clock()
     # 1-2. the drying through the depth and the skin's relative shrinkage
     section = Specimen(SECTION_WIDTH, surface.substrate_depth, 1.0)
     drying_config = config.drying.model_copy(update={"drying_faces": ["top"]})
@@ -317,6 +332,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     plot_skin_shrinkage(history.columns(), run_dir.path("skin_shrinkage.png"))
     output_times = config.output_times
     loading = skin_loading(history.times, history.relative, output_times)
+    clock.lap("drying")
     # 3. the skin
     patch = Specimen(surface.width, surface.height, surface.skin_depth)
     lattice, properties = lattice_for_study(
@@ -324,6 +340,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
     restraint, k = _restraint(config)
+    clock.lap("lattice")
     eigenstrain = np.full(lattice.n_beams, loading.reference)
     result = run_skin(
         lattice,
@@ -336,6 +353,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         options=FractureOptions(backend=config.solver.backend),
         progress=progress,
     )
+    clock.lap("fracture")
     result.save(run_dir.staging)
     breaks = result.kind == "break"
     break_times = np.array(
@@ -359,33 +377,35 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     eta_end = np.cumsum(loading.increments)
     rows, final = [], None
     analysis_rng = np.random.default_rng(config.seed)
-    for index, time in enumerate(output_times):
-        stage = loading.output_stages[float(time)]
+    for index, at in enumerate(output_times):
+        stage = loading.output_stages[float(at)]
         end = result.stage_ends.get(stage)
         if end is None:  # the run stopped before
             break
         cracks = surface_cracks(lattice, end.intact, end.facet_gap)
-        label = _label(time)
+        label = _label(at)
         plot_crack_segments(
             cracks.segments,
             extent,
             run_dir.path(f"patterns/{label}.png"),
-            title=f"cracks after {time / DAY:g} days ({cracks.count} broken facets)",
+            title=f"cracks after {at / DAY:g} days ({cracks.count} broken facets)",
         )
         eta = float(eta_end[loading.names.index(stage)])
         write_snapshot(
             run_dir.path(f"patterns/{label}.vtu"), lattice, end.u, end.intact, eta * eigenstrain
         )
         row = {
-            "time_s": float(time),
-            "relative_strain": history.at(time),
+            "time_s": float(at),
+            "relative_strain": history.at(at),
             "n_broken_beams": cracks.count,
             "crack_length_per_area_m_per_m2": cracks.length_density(area),
             "mean_opening_m": cracks.mean_opening(),
         }
         last = index == len(output_times) - 1
         if config.output.analyze == "all" or last:
+            clock.lap("output_times")
             image, analysis = _analyze(cracks, extent, config, analysis_rng)
+            clock.lap("image_analysis")
             stats = analysis.results()
             row.update(
                 {
@@ -395,7 +415,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
                     "weibull_scale_m": stats["weibull_scale_m"],
                 }
             )
-            final = (time, cracks, image, analysis)
+            final = (at, cracks, image, analysis)
         rows.append(row)
     columns = {
         key: np.array([np.nan if row.get(key) is None else row[key] for row in rows], dtype=float)
@@ -438,18 +458,18 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     }
     # 5. the end
     if final is not None:
-        time, cracks, image, analysis = final
+        at, cracks, image, analysis = final
         write_csv(run_dir.path("crack_openings.csv"), cracks.columns())
         plot_crack_segments(
             cracks.segments,
             extent,
             run_dir.path("crack_pattern.png"),
-            title=f"surface cracks after {time / DAY:g} days",
+            title=f"surface cracks after {at / DAY:g} days",
         )
         _write_grey(run_dir.path("rendered_cracks.png"), image)
         analysis.save(
             run_dir.path("image_analysis/summary.json").parent,
-            metadata={"command": "surface_cracking", "time_s": float(time)},
+            metadata={"command": "surface_cracking", "time_s": float(at)},
         )
         for name in ("regions.csv", "distribution.csv"):  # the tables at the top as well
             shutil.copyfile(run_dir.path(f"image_analysis/{name}"), run_dir.path(name))
@@ -457,10 +477,12 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
             {
                 "crack_length_per_area_m_per_m2": cracks.length_density(area),
                 "mean_opening_m": cracks.mean_opening(),
-                "analysis_time_s": float(time),
+                "analysis_time_s": float(at),
             }
         )
         summary.update(analysis.results())
+    clock.lap("output_times")
+    summary["timings_s"] = clock.laps
     return summary
 
 
