@@ -1,0 +1,69 @@
+"""Speed of a surface cracking run: one 150 x 150 mm patch, 1 mm cells, a year of drying.
+
+Usage: python benchmarks/surface_cracking.py [--analyze all|final] [--shrinkage-coefficient K]
+[--seed N] [--quick]
+
+Runs ``examples/surface_cracking.toml`` (bonded 5 mm skin, FE drying through the
+depth for one year; about 22,000 cells) into a temporary run directory, with the
+rendering at 50 µm and the image analysis of ``analyze-image``, and prints the
+events, breaks, time per break and the wall time of each part (drying, lattice,
+fracture, output times, image analysis). ``--shrinkage-coefficient`` replaces the
+drying's ``k_sh`` (the example's default 1e-3 cracks the skin lightly; 4e-3 forms a
+network). The target is under 60 s in all on a 2-core machine; the machine may be
+shared: absolute times vary. ``--quick``: the study's quick version.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
+from beamparticle.study import load_study, run_study  # noqa: E402
+
+EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "surface_cracking.toml"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--analyze", choices=("all", "final"), default="final")
+    parser.add_argument("--shrinkage-coefficient", type=float, default=None)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--quick", action="store_true")
+    args = parser.parse_args()
+    config = load_study(EXAMPLE, overrides={"seed": args.seed})
+    drying = {} if args.shrinkage_coefficient is None else {
+        "shrinkage_coefficient": args.shrinkage_coefficient
+    }  # fmt: skip
+    config = config.model_copy(
+        update={
+            "output": config.output.model_copy(update={"analyze": args.analyze}),
+            "drying": config.drying.model_copy(update=drying),
+        }
+    )
+    with tempfile.TemporaryDirectory() as directory:
+        started = time.perf_counter()
+        outcome = run_study(config, Path(directory) / "run", quick=args.quick)
+        wall = time.perf_counter() - started
+    results = outcome.summary["results"]
+    breaks = results["n_broken_beams"]
+    fracture = results["timings_s"]["fracture"]
+    print(f"cells {results['n_cells']}, beams {results['n_beams']}")
+    print(f"events {results['n_events']}, breaks {breaks}, solves {results['n_solves']}")
+    print(
+        f"fracture {fracture:.2f} s, time per break "
+        + (f"{1e3 * fracture / breaks:.2f} ms" if breaks else "n/a (no break)")
+    )
+    for part, seconds in results["timings_s"].items():
+        print(f"  {part}: {seconds:.2f} s")
+    print(f"closed cells {results['n_regions']}, weibull_shape {results['weibull_shape']}")
+    print(f"energy balance error {results['energy_balance_error']:.2e}")
+    print(f"total {wall:.1f} s (target < 60 s)")
+
+
+if __name__ == "__main__":
+    main()
