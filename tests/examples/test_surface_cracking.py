@@ -125,3 +125,30 @@ def test_bad_surface_inputs_exit_2_with_one_line_naming_the_key(tmp_path, text, 
     assert key in result.stderr, result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
     assert not (tmp_path / "out").exists()
+
+
+def test_restraints_as_cases_of_a_campaign_average_the_crack_statistics(tmp_path):
+    """Each restraint a case, the statistics the Monte Carlo means of its realizations."""
+    (tmp_path / "skin.toml").write_text(
+        'study = "surface_cracking"\n'
+        "[surface]\nwidth = 0.03\nheight = 0.03\n"
+        "[drying]\nshrinkage_coefficient = 4e-3\nduration = 604800.0\n"
+        "[output]\nanalyze = 'final'\nks_samples = 0\n"
+    )
+    campaign = tmp_path / "campaign.toml"
+    campaign.write_text(
+        "realizations = 2\nseed0 = 1\n[models.lattice]\nbase = 'skin.toml'\n"
+        "[cases.bonded]\n[cases.wall.surface]\nrestraint = 'free'\nheld_edges = ['bottom']\n"
+    )
+    out = tmp_path / "out"
+    result = beamparticle_in_process("campaign", campaign, "--workers", "1", "--out", out)
+    assert result.returncode == 0, result.stderr
+    cases = json.loads((out / "summary.json").read_text())["cases"]
+    key = "drying_cracks_surface_length_per_area_m_per_m2"
+    for case in cases:
+        runs = sorted((out / "cases" / case["case"] / "lattice").glob("seed-*/summary.json"))
+        values = [json.loads(run.read_text())["results"][key] for run in runs]
+        assert len(values) == 2
+        assert case["drying_cracks"][key] == pytest.approx(np.mean(values))
+    bonded, wall = (next(c for c in cases if c["case"] == name) for name in ("bonded", "wall"))
+    assert bonded["drying_cracks"][key] > wall["drying_cracks"][key] > 0

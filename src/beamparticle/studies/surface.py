@@ -25,7 +25,9 @@ The glue from the study file to the models (the physics is documented in
    ``image_analysis/``, the rendered image ``rendered_cracks.png``,
    ``crack_openings.csv``, ``crack_pattern.png``, ``events.csv``, ``breaks.csv``
    (time of each break) and the summary keys of ``analyze-image`` (Weibull shape and
-   scale with their intervals, KS test) beside the study's.
+   scale with their intervals, KS test) beside the study's; the final statistics
+   also as ``drying_cracks_surface_*`` keys, which a campaign (``beamparticle
+   campaign``, one case per restraint) averages over its realizations.
 
 Under a uniform shrinkage a bonded skin deforms affinely far from its edges: which
 beam breaks first would be decided by round-off. The heterogeneity that makes the
@@ -41,7 +43,7 @@ import time
 from typing import Literal
 
 import numpy as np
-from pydantic import Field, model_validator
+from pydantic import Field, field_validator, model_validator
 
 from beamparticle.config import (
     ContactConfig,
@@ -197,6 +199,14 @@ class SurfaceStudyConfig(StudyConfig):
     solver: SolverConfig = Field(default_factory=SolverConfig)
     output: SurfaceOutputConfig = Field(default_factory=SurfaceOutputConfig)
 
+    @field_validator("drying", mode="before")
+    @classmethod
+    def _face_dries(cls, value):
+        """The section through the depth dries through its top face (the skin's face)."""
+        if isinstance(value, dict) and "drying_faces" not in value:
+            return {**value, "drying_faces": ["top"]}
+        return value
+
     @model_validator(mode="after")
     def _sections_fit(self) -> SurfaceStudyConfig:
         smallest = min(self.surface.width, self.surface.height)
@@ -206,8 +216,7 @@ class SurfaceStudyConfig(StudyConfig):
                 f"at most a quarter of the smallest patch side ({smallest / 4:g} m)",
                 self.lattice.cell_size,
             )
-        given = "drying_faces" in self.drying.model_fields_set
-        if given and list(self.drying.drying_faces) != ["top"]:
+        if list(self.drying.drying_faces) != ["top"]:
             raise invalid(
                 "drying.drying_faces",
                 "['top'] (the section through the depth dries through the face; "
@@ -286,6 +295,27 @@ def _analyze(cracks, extent, config: SurfaceStudyConfig, rng):
         pixel_size=config.output.pixel_size, ks_samples=config.output.ks_samples
     )
     return image, analyze_cracks(image, options, rng=rng)
+
+
+#: summary keys a campaign averages over its realizations (the ``drying_cracks_`` ones),
+#: from the keys of this study's summary
+CAMPAIGN_KEYS = {
+    "drying_cracks_surface_n_broken_beams": "n_broken_beams",
+    "drying_cracks_surface_length_per_area_m_per_m2": "crack_length_per_area_m_per_m2",
+    "drying_cracks_surface_mean_opening_m": "mean_opening_m",
+    "drying_cracks_surface_n_regions": "n_regions",
+    "drying_cracks_surface_mean_equivalent_radius_m": "mean_equivalent_radius_m",
+    "drying_cracks_surface_weibull_shape": "weibull_shape",
+    "drying_cracks_surface_weibull_scale_m": "weibull_scale_m",
+}
+
+
+def _campaign_statistics(summary: dict) -> dict:
+    """The final crack statistics under the keys a campaign averages (NaN for none)."""
+    return {
+        key: float("nan") if summary.get(name) is None else float(summary[name])
+        for key, name in CAMPAIGN_KEYS.items()
+    }
 
 
 class _Clock:
@@ -481,6 +511,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
             }
         )
         summary.update(analysis.results())
+    summary.update(_campaign_statistics(summary))
     clock.lap("output_times")
     summary["timings_s"] = clock.laps
     return summary
