@@ -8,9 +8,15 @@ depth for one year; about 22,000 cells) into a temporary run directory, with the
 rendering at 50 µm and the image analysis of ``analyze-image``, and prints the
 events, breaks, time per break and the wall time of each part (drying, lattice,
 fracture, output times, image analysis). ``--shrinkage-coefficient`` replaces the
-drying's ``k_sh`` (the example's default 1e-3 cracks the skin lightly; 4e-3 forms a
-network). The target is under 60 s in all on a 2-core machine; the machine may be
-shared: absolute times vary. ``--quick``: the study's quick version.
+drying's ``k_sh``: by default 4e-3, which cracks the skin into a network (the
+example's 1e-3 cracks it lightly: ``--shrinkage-coefficient 1e-3``). The target is
+under 60 s in all on a 2-core machine; the machine may be shared: absolute times vary.
+``--quick``: the study's quick version.
+
+Measured once (2-core machine, possibly shared; default arguments): 22,500 cells,
+66,877 beams, 15,960 events, 12,893 breaks, fracture 523 s (40.6 ms per break),
+drying 4.2 s, lattice 1.1 s, output times 5.4 s, image analysis 9.4 s: 543 s in all,
+nine times the target; the breaks dominate.
 """
 
 from __future__ import annotations
@@ -31,7 +37,7 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "surface_cracking.t
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--analyze", choices=("all", "final"), default="final")
-    parser.add_argument("--shrinkage-coefficient", type=float, default=None)
+    parser.add_argument("--shrinkage-coefficient", type=float, default=4e-3)
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--quick", action="store_true")
     args = parser.parse_args()
