@@ -4,6 +4,7 @@ where the closed form of its far field says (see :mod:`beamparticle.lattice.skin
 import numpy as np
 import pytest
 import scipy.sparse as sp
+from scipy.optimize import curve_fit
 from scipy.sparse.csgraph import connected_components
 
 from beamparticle.geometry.specimen import Specimen
@@ -139,3 +140,37 @@ def test_the_foundation_adds_its_stiffness_force_and_energy():
     assert plain.forces(u, 0.0).ground is None
     with pytest.raises(ValueError, match="at most once"):
         Foundation([1, 1], 1.0)
+
+
+def test_a_free_edge_of_a_bonded_skin_relaxes_over_the_shear_lag_length():
+    """Closed form of a straight free edge (x = 0) of a bonded skin under a uniform
+    shrinkage: with ``u_y = 0`` along it, ``E / (1 - nu^2) h u'' = k u`` and no normal
+    stress at the edge give ``u_x = -(1 + nu) eps_sh l_1 exp(-x / l_1)``, with
+    ``l_1 = sqrt(E h / ((1 - nu^2) k))``: the edge moves in by ``(1 + nu) |eps_sh| l_1``."""
+    properties = calibrate(E, NU)
+    depth = 0.005
+    lattice = build_lattice(
+        Specimen(0.06, 0.06, depth),
+        0.001,
+        rng=np.random.default_rng(1),
+        beam_modulus=properties.beam_modulus,
+        inertia_factor=properties.inertia_factor,
+    )
+    k = shear_lag_stiffness(E, NU, depth)
+    strain = -1e-4
+    unbreakable = FailureCriterion(1.0, 1.0)
+    result = run_skin(
+        lattice, unbreakable, LAW, SkinRestraint(k), np.full(lattice.n_beams, strain)
+    )
+    u = result.displacement_field[: lattice.n_dofs].reshape(-1, 3)[:, 0]
+    x, y = lattice.positions.T
+    band = (y > 0.02) & (y < 0.04) & (x < 0.03)  # away from the other edges
+    length = np.sqrt(E * depth / ((1 - NU**2) * k))
+    amplitude = -(1 + NU) * strain * length
+    (fit_amplitude, fit_length), _ = curve_fit(
+        lambda s, a, b: a * np.exp(-s / b), x[band], u[band], p0=(amplitude, length)
+    )
+    assert fit_amplitude == pytest.approx(amplitude, rel=0.02)
+    assert fit_length == pytest.approx(length, rel=0.05)
+    closed_form = amplitude * np.exp(-x[band] / length)
+    assert np.abs(u[band] - closed_form).max() < 0.05 * amplitude

@@ -12,7 +12,10 @@ stiffness per unit area (N/m^3, a shear stress per unit of slip):
 the shear of a substrate layer as deep as the skin carrying the slip between skin and
 substrate (:func:`shear_lag_stiffness`). The shear-lag length of the foundation is
 ``l_s = sqrt(E h / k)`` with ``E`` the skin's modulus (:func:`shear_lag_length`);
-within about ``l_s`` of a free edge or a crack the skin relaxes.
+within about ``l_s`` of a free edge or a crack the skin relaxes. At a straight free
+edge (``x = 0``, ``u_y = 0`` along it) ``E / (1 - nu^2) h u'' = k u`` with no normal
+stress at the edge gives ``u_x = -(1 + nu) eps_sh l_1 exp(-x / l_1)``,
+``l_1 = sqrt(E h / ((1 - nu^2) k))`` (the lattice follows it: the tests).
 
 Far from the edges a bonded skin under a uniform shrinkage ``eps_sh < 0`` does not
 move: the eigenstrain forces on a cell of the Voronoi mesh sum to
