@@ -64,6 +64,12 @@ def main() -> None:
         f"fracture {fracture:.2f} s, time per break "
         + (f"{1e3 * fracture / breaks:.2f} ms" if breaks else "n/a (no break)")
     )
+    if breaks and results["n_solves"]:
+        # what a break costs in solves (the figure that does not depend on the machine)
+        print(
+            f"solves per break {results['n_solves'] / breaks:.2f}, "
+            f"fracture time per solve {1e3 * fracture / results['n_solves']:.2f} ms"
+        )
     for part, seconds in results["timings_s"].items():
         print(f"  {part}: {seconds:.2f} s")
     print(f"closed cells {results['n_regions']}, weibull_shape {results['weibull_shape']}")

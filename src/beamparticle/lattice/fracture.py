@@ -126,6 +126,9 @@ class FractureSolver:
     body_force : ndarray, optional
         (N,) body force on the DOFs (N), the weight of the cells: it acts with a
         multiplier that starts at 0 and follows each stage's ``body_rate``.
+    foundation : Foundation, optional
+        Springs tying DOFs to the fixed ground (the substrate under a drying skin,
+        :mod:`beamparticle.lattice.skin`).
     options : FractureOptions, optional
         Numerical settings (backend, limits, resynchronisation).
     progress : Progress, optional
@@ -146,6 +149,7 @@ class FractureSolver:
         beam_eigenstrain=None,
         initially_broken=None,
         body_force=None,
+        foundation=None,
         options: FractureOptions | None = None,
         progress: Progress | None = None,
         observer=None,
@@ -161,7 +165,9 @@ class FractureSolver:
         self.backend = get_backend(backend) if isinstance(backend, str) else backend
         self.progress = progress or NullProgress()
         self.observer = observer
-        self.network = SpringNetwork(lattice, contact_law, self.n_dofs, beam_eigenstrain)
+        self.network = SpringNetwork(
+            lattice, contact_law, self.n_dofs, beam_eigenstrain, foundation=foundation
+        )
         if initially_broken is not None:
             self.network.remove_beams(np.unique(initially_broken), contact=True)
         self.u = np.zeros(self.n_dofs)

@@ -237,12 +237,10 @@ def run_skin(
         criterion,
         law,
         beam_eigenstrain=beam_eigenstrain,
+        foundation=skin_foundation(lattice, restraint.stiffness) if restraint.bonded else None,
         options=options,
         progress=progress,
         observer=observer,
     )
-    if restraint.bonded:
-        # set before the first stage: every stage system assembles it
-        solver.network.foundation = skin_foundation(lattice, restraint.stiffness)
     names = names or [f"shrinkage_{k + 1}" for k in range(len(increments))]
     return solver.run(skin_stages(held_dofs(lattice, restraint), increments, names))
