@@ -13,9 +13,9 @@ class InputError(ValueError):
 
     Parameters
     ----------
-    message:
+    message : str
         What was expected and what was received.
-    key:
+    key : str, optional
         The config key (``"specimen.notch_depth"``), option or file at fault, if any.
     """
 

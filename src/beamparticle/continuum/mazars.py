@@ -159,9 +159,9 @@ def principal_strains(strain: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.nd
 
     Returns
     -------
-    eps_1, eps_2:
+    eps_1, eps_2 : numpy.ndarray
         (...) principal strains.
-    direction:
+    direction : numpy.ndarray
         (..., 2) unit vector along ``eps_1`` (``(1, 0)`` for an isotropic strain).
     """
     strain = np.asarray(strain, dtype=float)

@@ -69,7 +69,7 @@ class Otsu(_GreyLevels):
 
     Parameters
     ----------
-    min_contrast:
+    min_contrast : float, optional
         smallest difference between the mean grey levels of the surface and crack
         classes (grey levels in [0, 1]) for the image to be considered cracked. Otsu
         always splits an image in two, even pure noise; below this contrast the image
@@ -131,12 +131,12 @@ class Sauvola(_GreyLevels):
 
     Parameters
     ----------
-    window:
+    window : float or Pixels, optional
         side of the window, in m or :class:`Pixels` (rounded to an odd pixel count);
         a few times the crack width, smaller than the scale of the light variation.
-    k:
+    k : float, optional
         sensitivity (0.2 to 0.5 in the literature).
-    dynamic_range:
+    dynamic_range : float, optional
         ``R``, the standard deviation of maximal contrast; 0.5 for grey levels in
         [0, 1] (Sauvola's 128 for 8-bit images).
     """

@@ -245,37 +245,37 @@ class CrackAnalysis:
 
     Attributes
     ----------
-    grey:
+    grey : ndarray
         the (cropped) grey image analysed, values in [0, 1].
-    cracks:
+    cracks : ndarray
         crack pixels after binarisation and cleaning (before gap closing).
-    closed:
+    closed : ndarray
         the line mask (as wide as the ridge filter for :class:`Ridges`, the crack
         pixels for the grey thresholds) after cleaning and gap closing.
-    skeleton:
+    skeleton : ndarray
         one-pixel crack lines of ``closed``, spurs pruned, gaps bridged.
-    regions:
+    regions : Regions
         the closed regions kept, measured in SI units.
-    weibull:
+    weibull : WeibullFit or None
         Weibull fit of the equivalent radii, or None with fewer than 3 regions or
         all of one size.
-    distribution:
+    distribution : EmpiricalDistribution or None
         empirical distribution of the equivalent radii, or None without regions.
-    crack_area_fraction, crack_length_density, region_density:
+    crack_area_fraction, crack_length_density, region_density : float
         crack pixels / pixels; skeleton length per unit area (m/m²); regions per unit
         area (1/m², border-corrected).
-    quality:
+    quality : NetworkQuality
         measures of the network's plausibility and their warnings.
-    n_bridges:
+    n_bridges : int
         gaps bridged along the cracks.
-    options:
+    options : AnalysisOptions
         the options used.
-    message:
+    message : str or None
         why there are no statistics (no region, too few), or None.
-    warnings:
+    warnings : tuple of str
         why the results may not be trusted: the network quality's warnings, and a
         Weibull law rejected by the Kolmogorov-Smirnov test at :data:`KS_LEVEL`.
-    timings:
+    timings : dict of str to float
         wall time of each stage (s).
     """
 

@@ -20,19 +20,19 @@ class Regions:
 
     Attributes
     ----------
-    labels:
+    labels : ndarray
         ``(rows, cols)`` int32 image: ``label[i]`` on the pixels of region ``i``, 0 on
         the pixels of dropped regions and on unassigned crack pixels.
-    label, area, perimeter, centroid_x, centroid_y:
+    label, area, perimeter, centroid_x, centroid_y : ndarray
         ``(n,)`` arrays: region label, area (m²), perimeter (m), centroid (m).
-    bbox_width, bbox_height:
+    bbox_width, bbox_height : ndarray
         ``(n,)`` sides of each region's bounding box (m).
-    n_border, n_small:
+    n_border, n_small : int
         numbers of regions dropped because the image border cuts them, and because
         they are smaller than the minimum area.
-    pixel_size:
+    pixel_size : float
         side of a pixel (m).
-    boundary_share:
+    boundary_share : float
         share of the skeleton's pixels that lie between two distinct regions (kept or
         not): the crack lines that bound cells or cross the image, not dangling
         ones; 1 for an empty skeleton.
@@ -118,11 +118,11 @@ def measure_regions(skeleton: np.ndarray, *, pixel_size: float, min_area: float)
 
     Parameters
     ----------
-    skeleton:
+    skeleton : ndarray
         ``(rows, cols)`` boolean, 8-connected one-pixel crack lines.
-    pixel_size:
+    pixel_size : float
         side of a pixel (m).
-    min_area:
+    min_area : float
         smallest region kept (px², crack pixels included).
     """
     from skimage.measure import regionprops_table

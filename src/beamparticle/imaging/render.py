@@ -106,28 +106,29 @@ def render_cracks(
 
     Parameters
     ----------
-    segments:
+    segments : ndarray
         ``(n, 2, 2)`` end points ``[[x0, y0], [x1, y1]]`` of each crack segment (m).
-    openings:
+    openings : ndarray
         ``(n,)`` crack opening of each segment, drawn as its width (m).
-    pixel_size:
+    pixel_size : float
         side of a pixel (m).
-    extent:
+    extent : tuple of float
         ``(xmin, ymin, xmax, ymax)`` (m) of the area drawn (shapely's bounds order); the
         image has
         ``round((xmax - xmin) / pixel_size)`` columns, row 0 at ``ymax`` (top).
-    min_width:
+    min_width : float or Pixels, optional
         narrowest width drawn, m or :class:`~beamparticle.imaging.units.Pixels`;
         default one pixel, so that every segment shows (a lattice crack opening of
         a few µm is far below a 50 µm pixel).
-    surface, crack:
+    surface, crack : float, optional
         grey levels of the uncracked surface and of a pixel fully covered by crack.
 
     Returns
     -------
-    ``(rows, cols)`` float array in [0, 1]; pixel ``(row, col)`` covers
-    ``x in xmin + [col, col + 1] pixel_size``, ``y in ymax - [row + 1, row] pixel_size``,
-    the same convention as :mod:`beamparticle.imaging.regions` when ``xmin = ymin = 0``.
+    ndarray
+        ``(rows, cols)`` float array in [0, 1]; pixel ``(row, col)`` covers
+        ``x in xmin + [col, col + 1] pixel_size``, ``y in ymax - [row + 1, row] pixel_size``,
+        the same convention as :mod:`beamparticle.imaging.regions` when ``xmin = ymin = 0``.
 
     Examples
     --------

@@ -195,16 +195,16 @@ def fit_weibull(
 
     Parameters
     ----------
-    values:
+    values : ndarray
         the sample, for example equivalent radii (m); at least :data:`MIN_SAMPLE`.
-    confidence:
+    confidence : float, optional
         level of the confidence intervals (0.95: 95 %).
-    intervals:
+    intervals : ObservedInformation or Bootstrap, optional
         interval strategy; default :class:`ObservedInformation`.
-    ks_samples:
+    ks_samples : int, optional
         Monte Carlo samples for the KS p-value (its resolution is ``1/(ks_samples+1)``);
         0 skips the p-value.
-    rng:
+    rng : numpy.random.Generator, optional
         random generator of the bootstrap and of the Monte Carlo p-value.
 
     Examples

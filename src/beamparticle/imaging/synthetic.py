@@ -186,15 +186,15 @@ class SyntheticImage:
 
     Attributes
     ----------
-    image:
+    image : ndarray
         ``(rows, cols)`` grey image in [0, 1], cracks dark.
-    pixel_size:
+    pixel_size : float
         side of a pixel (m).
-    cells:
+    cells : CrackCells
         the polygons whose edges are the cracks.
-    segments, openings:
+    segments, openings : ndarray
         the segments drawn (m; edges with a gap are two segments) and their widths (m).
-    voids:
+    voids : ndarray
         ``(k, 3)`` air voids drawn: centre x, y and diameter (m); none in a clean image.
     """
 
@@ -248,20 +248,20 @@ def draw_tessellation(
 
     Parameters
     ----------
-    pixel_size:
+    pixel_size : float
         side of a pixel (m).
-    crack_width:
+    crack_width : tuple of float or Pixels, optional
         ``(narrowest, widest)``: each edge's width is uniform between them (m or px).
-    gap_fraction, gap_length:
+    gap_fraction, gap_length : float or Pixels, optional
         fraction of the edges (long enough) broken by one gap of `gap_length`.
-    blur:
+    blur : float or Pixels, optional
         standard deviation of the Gaussian blur (m or px), the optics.
-    noise:
+    noise : float, optional
         standard deviation of the Gaussian grey-level noise (grey levels in [0, 1]).
-    light_gradient:
+    light_gradient : float, optional
         relative loss of light from the top-left to the bottom-right corner
         (0: even light; 0.5: the far corner gets half the light).
-    rng:
+    rng : numpy.random.Generator
         random generator (widths, gaps, noise).
     """
     from scipy import ndimage

@@ -40,11 +40,11 @@ def in_pixels(size: Size, pixel_size: float, *, key: str, power: int = 1) -> flo
 
     Parameters
     ----------
-    size:
+    size : float or Pixels
         float in m (``power=1``) or m² (``power=2``), or :class:`Pixels`.
-    pixel_size:
+    pixel_size : float
         side of one pixel (m).
-    key:
+    key : str
         the option named in the error raised for a negative or non-finite size.
     """
     value = size.value if isinstance(size, Pixels) else float(size) / pixel_size**power

@@ -91,17 +91,17 @@ def contact_changes(
 
     Parameters
     ----------
-    contacts:
+    contacts : ContactSet
         The existing contact points and their states.
-    values:
+    values : ContactValues
         The affine contact quantities (:class:`ContactValues`).
         Zero rates mean the rates are unknown (a state solved at one load only): only
         values decide.
-    force_floor, gap_floor:
+    force_floor, gap_floor : float
         Forces (N) and gaps (m) below which values are round-off.
-    held:
+    held : ndarray, optional
         Points that keep their state at this load whatever the rule says.
-    tension_first:
+    tension_first : bool, optional
         Order the changes with the openings of points in tension first, the most
         tensile first (the rule of primal active-set methods, which drop the constraint
         of most negative multiplier), the others by index; otherwise all by index (the

@@ -45,11 +45,11 @@ class EquilibriumSystem:
 
     Parameters
     ----------
-    matrix:
+    matrix : scipy.sparse.spmatrix
         ``A`` on the free DOFs (symmetric positive definite, sparse).
-    backend:
+    backend : Backend
         Factorisation backend.
-    assemble:
+    assemble : callable, optional
         Callable returning the current ``A`` on the free DOFs, used to refactorise after
         `refactor_after` modified columns (a fresh factor bounds round-off growth).
     """

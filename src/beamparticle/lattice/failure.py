@@ -39,11 +39,11 @@ class FailureCriterion:
 
     Attributes
     ----------
-    critical_strain:
+    critical_strain : float or ndarray
         ``eps_cr``, axial tensile strain at failure in pure tension.
-    critical_rotation:
+    critical_rotation : float or ndarray
         ``theta_cr`` (rad), relative rotation at failure in pure bending.
-    strain_exponent, rotation_exponent:
+    strain_exponent, rotation_exponent : float
         ``p`` and ``q`` (at least 1).
     """
 

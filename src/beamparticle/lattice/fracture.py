@@ -84,15 +84,15 @@ class FractureOptions:
 
     Attributes
     ----------
-    backend:
+    backend : Backend or str
         Factorisation backend or its name (``"auto"``, ``"cholmod"``, ``"superlu"``).
-    max_events:
+    max_events : int
         Safety limit on the number of recorded events.
-    refactor_after:
+    refactor_after : int
         Modified factor columns after which the matrix is factorised afresh.
-    resync_every:
+    resync_every : int
         Incremental updates of the solution between two full solves.
-    max_fragment_fraction:
+    max_fragment_fraction : float
         Loose fragments cut off by cracks are released (held in place, their contacts
         removed) while they make up at most this fraction of the cells; a larger part
         that can move stops the run (a mechanism).

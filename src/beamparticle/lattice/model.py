@@ -43,24 +43,24 @@ class Lattice:
 
     Attributes
     ----------
-    positions:
+    positions : ndarray
         (n, 2) seeds, the nodes of the beams.
-    beam_cells:
+    beam_cells : ndarray
         (m, 2) cells linked by each beam.
-    facet_length:
+    facet_length : ndarray
         (m,) length h of the facet shared by the two cells (beam section height).
-    facet_points:
+    facet_points : ndarray
         (m, 2, 2) end points of each beam's facet (contact points after failure).
-    thickness:
+    thickness : float
         Out-of-plane thickness t.
-    beam_modulus, inertia_factor:
+    beam_modulus, inertia_factor : float
         ``E_b`` and ``alpha`` of ``I = alpha t h^3 / 12`` (calibrated, see
         :mod:`beamparticle.lattice.calibration`).
-    cells, cell_area:
+    cells, cell_area : ndarray
         (n,) cell polygons and areas (m^2).
-    specimen:
+    specimen : shapely.Polygon
         The specimen polygon.
-    report:
+    report : TessellationReport
         Degenerate features met by the tessellation.
     """
 

@@ -58,11 +58,11 @@ class ConstrainedSystem:
 
     Parameters
     ----------
-    stiffness:
+    stiffness : scipy.sparse.spmatrix
         (N, N) symmetric positive semi-definite stiffness matrix.
-    prescribed:
+    prescribed : ndarray
         Indices of the prescribed DOFs (their values are given at each solve).
-    backend:
+    backend : Backend or str, optional
         Factorisation backend or its name (``"auto"``, ``"cholmod"``, ``"superlu"``).
     """
 
