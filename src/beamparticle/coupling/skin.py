@@ -18,6 +18,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.integrate import trapezoid  # numpy's needs numpy 2.0
 
 __all__ = ["SkinShrinkage", "skin_shrinkage_history"]
 
@@ -77,6 +78,6 @@ def skin_shrinkage_history(
     substrate = np.empty(times.shape)
     for k, time in enumerate(times):  # a few hundred times, not cells: no hot path
         strain = drying.shrinkage_strain_at(points, time)
-        skin[k] = np.trapezoid(strain, depth) / skin_depth
+        skin[k] = trapezoid(strain, depth) / skin_depth
         substrate[k] = drying.shrinkage_strain_at(beneath, time)[0]
     return SkinShrinkage(times, skin, substrate)

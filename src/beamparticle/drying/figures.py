@@ -23,7 +23,10 @@ def plot_humidity_maps(result: DryingResult, path: str | Path) -> Path:
     mesh = result.mesh
     n = len(result.times)
     aspect = mesh.height / mesh.length
-    figure, axes = new_figure(7.0, max(1.2, 7.0 * aspect * 1.6) * n, nrows=n, squeeze=False)
+    # a panel as tall as the section's aspect says, within 1.2-4 inches (a thin column
+    # through the depth of a skin would otherwise ask for a figure metres high)
+    panel = min(max(1.2, 7.0 * aspect * 1.6), 4.0)
+    figure, axes = new_figure(7.0, panel * n, nrows=n, squeeze=False)
     # the nodal field on the tensor grid, drawn cell by cell
     shape = (len(mesh.x), len(mesh.y))
     order = np.lexsort((mesh.mesh.p[1], mesh.mesh.p[0]))
