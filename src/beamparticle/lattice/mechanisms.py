@@ -10,7 +10,9 @@ analysis here finds the motions themselves:
    its two cells, so a connected set of beams moves only rigidly when no beam
    deforms); the extra DOFs of the model (plates) are rigid bodies of three DOFs;
 2. every other spring of the state (closed contact points: normal rows; sticking ones:
-   tangential rows) and every prescribed DOF is a row constraining the rigid motions
+   tangential rows), every prescribed DOF and every DOF tied to the ground (a
+   foundation: the substrate of a skin, the hinge of a plate) is a row constraining the
+   rigid motions
    ``(a, b, omega)`` of the bodies it touches;
 3. the null space of those rows, body group by body group (groups of bodies linked by
    rows), is the set of mechanisms: each null vector moves some bodies without
@@ -150,6 +152,9 @@ def find_mechanisms(
         status[without] = OPEN
     constraints = [c.normal_rows[status != OPEN], c.tangential_rows[status == STICK]]
     prescribed = np.asarray(prescribed, dtype=np.int64)
+    if getattr(network, "foundation", None) is not None:
+        # a spring to the ground holds its DOF (however soft: it is no free motion)
+        prescribed = np.union1d(prescribed, network.foundation.dofs)
     constraints.append(
         sp.csr_matrix(
             (np.ones(len(prescribed)), (np.arange(len(prescribed)), prescribed)),

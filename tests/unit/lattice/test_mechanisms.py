@@ -83,3 +83,17 @@ def test_an_extra_body_with_no_contact_is_free(lattice):
     assert mechanism.cells.size == 0 and list(mechanism.extra_bodies) == [0]
     assert mechanism.freedoms == 1  # its rotation
     assert "the plate" in mechanism.describe(lattice, ("plate",))
+
+
+def test_a_cell_tied_to_the_ground_is_no_mechanism(lattice):
+    """A loose cell on a foundation (the substrate of a skin) is held by its springs."""
+    from beamparticle.lattice.springs import Foundation
+
+    cell = middle_cell(lattice)
+    network, held = isolated(lattice, cell, [])
+    assert len(find_mechanisms(network, held)) == 1
+    network.foundation = Foundation(np.array([dof(cell, "ux"), dof(cell, "uy")]), 1e6)
+    (mechanism,) = find_mechanisms(network, held)  # it can still turn about its seed
+    assert mechanism.freedoms == 1
+    network.foundation = Foundation(np.arange(3 * cell, 3 * cell + 3), 1e6)
+    assert find_mechanisms(network, held) == []
