@@ -12,8 +12,7 @@ import typer
 
 from beamparticle.errors import InputError
 from beamparticle.imaging.units import SIZES
-
-EXIT_INPUT_ERROR = 2
+from beamparticle.terminal import fail
 
 
 class ThresholdMethod(StrEnum):
@@ -304,9 +303,7 @@ def analyze_image(
             )
     except InputError as error:
         key = _option_name(error.key)
-        message = f"{key}: {error.detail}" if key else str(error)
-        typer.echo(f"error: {message}", err=True)
-        raise typer.Exit(EXIT_INPUT_ERROR) from None
+        fail(f"{key}: {error.detail}" if key else str(error))
     results = analysis.results()
     typer.echo(f"analyze-image: results in {run_dir.final}")
     if analysis.message:

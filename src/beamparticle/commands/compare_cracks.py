@@ -18,8 +18,7 @@ from typing import Annotated
 import typer
 
 from beamparticle.errors import InputError
-
-EXIT_INPUT_ERROR = 2
+from beamparticle.terminal import fail
 
 __all__ = ["compare_cracks", "radii_of"]
 
@@ -121,8 +120,7 @@ def compare_cracks(
                 },
             )
     except InputError as error:
-        typer.echo(f"error: {error}", err=True)
-        raise typer.Exit(EXIT_INPUT_ERROR) from None
+        fail(str(error))
     typer.echo(f"compare-cracks: results in {run_dir.final}")
     results = comparison.results()
     for name in ("a", "b"):

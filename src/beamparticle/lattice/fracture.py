@@ -613,31 +613,23 @@ class FractureSolver:
                 change.plastic_slip,
             )
 
-        def attempt(change: ContactChanges) -> State | None:
-            """The state after `change`, or None (and `change` undone) if it is singular."""
-            c, points = self.contacts, change.points
+        trial = changes if together else changes.first()
+        while len(trial.points) > 1:
+            c, points = self.contacts, trial.points
             before = (c.status[points].copy(), c.slip_sign[points].copy())
             before += (c.plastic_slip[points].copy(),)
             try:
-                switch(change)()
+                switch(trial)()
                 return system.solve_complete() if complete else system.solve_at(lam)
             except SingularMatrixError:
-                nonlocal state
+                logger.info(
+                    "at load %g, %d contact points switched together leave a free motion: "
+                    "switching the first half of them",
+                    lam,
+                    len(points),
+                )
                 state = system.restore_contacts(points, *before)
-                return None
-
-        trial = changes if together else changes.first()
-        while len(trial.points) > 1:
-            solved = attempt(trial)
-            if solved is not None:
-                return solved
-            logger.info(
-                "at load %g, %d contact points switched together leave a free motion: "
-                "switching the first half of them",
-                lam,
-                len(trial.points),
-            )
-            trial = trial.first(len(trial.points) // 2)
+                trial = trial.first(len(points) // 2)
         return self._guarded(state, lam, switch(trial), complete=complete)
 
     def _guarded(self, state: State, lam: float, change, *, complete: bool = False) -> State:
