@@ -88,4 +88,7 @@ def test_the_notched_beam_after_drying_starts_its_test(tmp_path):
     results, events = run(tmp_path, "drying_bending_fe.toml", 8, specimen=notch, **CALIBRATED)
     assert results["peak_force_N"] > 100.0
     bending = events[events["stage"] == "bending"]
-    assert abs(bending["force_N"][0]) < 1e-9 * results["peak_force_N"]
+    # round-off of the solve that places the plate on a beam carrying its shrinkage
+    # stresses (the preload this test was written for was -363 N): 2.1e-7 N, 1.1e-9 of
+    # the peak, with the SuiteSparse of Debian 12
+    assert abs(bending["force_N"][0]) < 1e-8 * results["peak_force_N"]

@@ -17,7 +17,9 @@ Each break or contact change is a rank-1 to rank-3 change of the stiffness, appl
 the factorisation. A singular system means something can move freely: the motion is
 found (:mod:`beamparticle.lattice.mechanisms`); a small loose fragment is released
 (held in place, its contacts removed) and the run goes on; a larger one stops the run
-cleanly with the results so far, and ``stop_detail`` says what could move and where.
+cleanly with the results so far, and ``stop_detail`` says what could move and where
+(:mod:`beamparticle.lattice.free_parts`). When a test is over by its force, or by a
+free motion, is decided in :mod:`beamparticle.lattice.stop_rules`.
 
 Energy bookkeeping: ``W_ext + W_eig = E_stored + E_released + D_friction + D_creep``
 where ``W_ext`` is the work of the prescribed displacements and applied forces,
@@ -42,8 +44,7 @@ from beamparticle.lattice.active_set import ContactChanges, contact_changes
 from beamparticle.lattice.backends import Backend, SingularMatrixError, get_backend
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
-from beamparticle.lattice.load_path import load_path_stiffness, plate_footprint
-from beamparticle.lattice.mechanisms import NoLoadPathError, find_mechanisms
+from beamparticle.lattice.free_parts import FreeParts, extra_dofs
 from beamparticle.lattice.model import cell_dofs
 from beamparticle.lattice.springs import SpringNetwork
 from beamparticle.lattice.stage_system import StageSystem, State
@@ -54,6 +55,12 @@ from beamparticle.lattice.stages import (
     Stage,
     StageEnd,
     event_columns,
+)
+from beamparticle.lattice.stop_rules import (
+    LoadPathWatch,
+    Peak,
+    force_fraction_end,
+    stop_on_free_motion,
 )
 from beamparticle.progress import NullProgress, Progress
 from beamparticle.stopping import StopReason
@@ -69,11 +76,6 @@ _MAX_CONTACT_ITERATIONS = 200
 #: contact iterations at one state that switch the most tensile point first; later ones
 #: follow the least-index rule, whose sequence ends (see `contact_changes`)
 _TENSION_FIRST_ITERATIONS = 50
-#: when the factorisation finds the stiffness numerically singular and no part can move
-#: freely, the rank tolerances tried to find what can *nearly* move (the pivot test of
-#: the backends flags pivots below 1e-13 of the largest, i.e. directions held to about
-#: sqrt(1e-13) ~ 3e-7 of the strongest constraint's length scale)
-_NEAR_MECHANISM_TOLERANCES = (1e-7, 1e-6, 1e-5, 1e-4)
 #: a breaking beam whose failure index exceeds 1 by less than this is at its strength
 _AT_STRENGTH = 1e-9
 
@@ -183,10 +185,7 @@ class FractureSolver:
         self.stop_reason: StopReason | None = None
         self.stop_detail = ""
         self.contact_holds = 0
-        self.released_cells: list[int] = []
-        self.released_fragments = 0
-        self.held_bodies: list[str] = []
-        self._held_extra: list[int] = []
+        self.free_parts = FreeParts(lattice, self.extra_bodies, options.max_fragment_fraction)
         self._criterion = criterion
         self._stage_fields: dict = {}
         self._peak_states: dict = {}
@@ -194,9 +193,11 @@ class FractureSolver:
         self._flip_load = None
         self._flip_count = np.zeros(0, dtype=int)
         self._system: StageSystem | None = None
-        self._peak = (0.0, 0.0)
+        self._peak = Peak()
         self._peak_state = None
         self._pending_release = None
+        self._load_path_watch = LoadPathWatch(self.network, self.backend)
+        self._initial_rate = 0.0
 
     @property
     def intact(self) -> np.ndarray:
@@ -229,46 +230,13 @@ class FractureSolver:
         return self._result()
 
     def _stop_on_mechanism(self, error: SingularMatrixError) -> None:
-        """Stop on a free motion.
-
-        Past the peak with the force already below its fraction, the test had ended by
-        its force. A motion of the loading plate or of the specimen under it, in a loading
-        test that broke beams, ends the test whatever its stop on the force: no load path
-        is left. Any other mechanism (also one in the shrinkage or under the weight) ends
-        it early.
-        """
+        """Stop on a free motion (:func:`~beamparticle.lattice.stop_rules.stop_on_free_motion`)."""
         stage = self._stage
-        peak, peak_load = self._peak
-        last = self.events[-1] if self.events else None
         broke_here = bool(self.broken_stage) and self.broken_stage[-1] == stage.name
-        ended = (
-            stage.stop_force_fraction
-            and last is not None
-            and last.stage == stage.name
-            and peak > 0
-            and last.force < stage.stop_force_fraction * peak
-            and last.load >= stage.post_peak_factor * peak_load
+        last = self.events[-1] if self.events else None
+        self._stop(
+            *stop_on_free_motion(stage, self._peak, last, broke_here=broke_here, error=error)
         )
-        if ended:
-            self._stop(
-                StopReason.FORCE_FRACTION,
-                f"past the peak ({peak:.4g} N at load {peak_load:.4g}), the force fell to "
-                f"{last.force:.4g} N, below {stage.stop_force_fraction:g} of the peak, at "
-                f"load {last.load:.4g}; then {error}",
-            )
-        elif (
-            stage.eigen_rate == 0  # a loading test: not the shrinkage, nor the weight
-            and stage.body_rate == 0
-            and peak > 0
-            and broke_here
-            and isinstance(error, NoLoadPathError)
-        ):
-            self._stop(
-                StopReason.NO_LOAD_PATH,
-                f"past the peak ({peak:.4g} N at load {peak_load:.4g}), {error}",
-            )
-        else:
-            self._stop(StopReason.MECHANISM, f"in stage {stage.name}: {error}")
 
     def _start_stage(self, stage: Stage) -> State:
         """Relax, cut, connect and factorise for `stage`; return its first solution."""
@@ -303,7 +271,7 @@ class FractureSolver:
     def _stage_system(self, stage: Stage) -> StageSystem:
         """Factorise the system of `stage`, releasing what can move freely from the start."""
         for _ in range(10):
-            held = np.r_[cell_dofs(self.released_cells), self._extra_dofs(self._held_extra)]
+            held = self.free_parts.held_dofs()
             try:
                 return StageSystem(
                     self.network,
@@ -323,128 +291,41 @@ class FractureSolver:
         raise SingularMatrixError("the stage cannot be held: it kept finding free parts")
 
     def _release(self, error: Exception, prescribed: np.ndarray, lam: float) -> np.ndarray:
-        """Release the small parts that can move freely; return their DOFs to hold.
-
-        Raises :class:`SingularMatrixError` naming the part when it is too large (or when
-        nothing can move: an ill-conditioned state).
-        """
-        mechanisms = find_mechanisms(self.network, prescribed)
-        nearly = ""
-        for tolerance in _NEAR_MECHANISM_TOLERANCES:
-            if mechanisms:
-                break
-            # an ill-conditioned state: what can *nearly* move freely
-            mechanisms = find_mechanisms(self.network, prescribed, rank_tolerance=tolerance)
-            nearly = f", nearly (it is held to {tolerance:g} of its stiffness)"
-        if not mechanisms:
-            raise SingularMatrixError(
-                f"{error}, yet no part of the lattice, its contacts and supports can "
-                "move freely, even nearly (an ill-conditioned state)"
-            ) from None
-        limit = self.options.max_fragment_fraction * self.lattice.n_cells
-        released = len(self.released_cells)
-        for mechanism in mechanisms:
-            released += mechanism.cells.size
-            if released > limit:
-                where = mechanism.describe(self.lattice, self.extra_bodies)
-                what, error_type = self._what_moves(mechanism)
-                message = f"at load {lam:.6g} {where}{nearly}: {what}, it can move freely"
-                raise error_type(message) from None
-        dofs = []
-        for mechanism in mechanisms:
-            logger.info(
-                "releasing %s at load %g", mechanism.describe(self.lattice, self.extra_bodies), lam
-            )
-            if mechanism.cells.size:
-                self.released_fragments += 1
-                self.released_cells.extend(int(k) for k in mechanism.cells)
-                cell_part = cell_dofs(mechanism.cells)
-                self._remove_contacts(self.contacts.touching(cell_part))
-                dofs.append(cell_part)
-            for body in mechanism.extra_bodies:
-                self.held_bodies.append(self.extra_bodies[body])
-                self._held_extra.append(int(body))
-                dofs.append(self._extra_dofs([body]))
-        return np.setdiff1d(np.concatenate(dofs), prescribed)
-
-    def _what_moves(self, mechanism) -> tuple[str, type[SingularMatrixError]]:
-        """What a part too large to release says of the specimen, and the error to raise:
-        :class:`NoLoadPathError` when no load path is left."""
-        share = mechanism.cells.size / self.lattice.n_cells
-        if share > 0.5 and mechanism.pieces > 1:
-            return f"the specimen broke through into {mechanism.pieces} pieces", NoLoadPathError
-        if share > 0.5:
-            return "the specimen can move as a whole or about a hinge left of it", NoLoadPathError
-        if self._carries_load(mechanism):
-            return "the part under the loading plate broke free", NoLoadPathError
-        if share > 0.25:  # a free piece that large is cut off by a crack through the specimen
-            return "the specimen broke through: a part of it broke free", NoLoadPathError
-        return "a part of the specimen broke free", SingularMatrixError
-
-    def _carries_load(self, mechanism) -> bool:
-        """Whether `mechanism` moves the stage's loading plate or cells under it."""
-        body = self._stage.load_body
-        if body is None:
-            return False
-        if body in mechanism.extra_bodies:
-            return True
-        points, _ = plate_footprint(self.network, self._extra_dofs([body]))
-        under = self.contacts.dofs[points]
-        return bool(np.isin(cell_dofs(mechanism.cells), under).any())
+        """Release the small parts that can move freely; return their DOFs to hold
+        (:meth:`~beamparticle.lattice.free_parts.FreeParts.release`)."""
+        return self.free_parts.release(
+            self.network,
+            error,
+            prescribed,
+            lam,
+            load_body=self._stage.load_body,
+            remove_contacts=self._remove_contacts,
+        )
 
     def _load_path(self) -> float:
-        """The specimen's stiffness under the loading plate (N/m), the plate taken away
-        (:func:`~beamparticle.lattice.load_path.load_path_stiffness`); kept until a beam
-        breaks, a fragment is released or contact points are added."""
-        key = (len(self.broken_order), len(self.released_cells), len(self.contacts))
-        if self._path_checked is not None and self._path_checked[0] == key:
-            return self._path_checked[1]
-        stiffness = load_path_stiffness(
-            self.network,
-            self._system.prescribed,
-            self._extra_dofs([self._stage.load_body]),
-            self.backend,
+        """The specimen's stiffness under the loading plate (N/m), the plate taken away;
+        kept until a beam breaks, a fragment is released or contact points are added."""
+        key = (len(self.broken_order), len(self.free_parts.cells), len(self.contacts))
+        return self._load_path_watch.stiffness(
+            key, self._system.prescribed, extra_dofs(self.lattice, [self._stage.load_body])
         )
-        self._path_checked = (key, stiffness)
-        return stiffness
 
     def _test_ended(self, state: State, lam: float) -> str | None:
-        """Whether the test is over by its force: the stop detail, or None.
-
-        Past the peak (load parameter at least `post_peak_factor` times the one of the
-        largest stable force), with the force below `stop_force_fraction` of the peak,
-        the test ends unless something can still carry the plate: the plate bearing on
-        the specimen with a good part (that fraction) of the initial stiffness, or the
-        specimen under a plate that let go of it (or that pushes a loose piece) keeping
-        that fraction of its stiffness there at the start of the stage.
-        """
+        """Whether the test is over by its force: the stop detail, or None
+        (:func:`~beamparticle.lattice.stop_rules.force_fraction_end`)."""
         stage, system = self._stage, self._system
-        fraction = stage.stop_force_fraction
-        peak, peak_load = self._peak
-        force = system.force(state, lam)
-        if not (
-            fraction
-            and peak > 0
-            and self.broken_order
-            and force < fraction * peak
-            and lam >= stage.post_peak_factor * peak_load
-        ):
-            return None
-        said = (
-            f"past the peak ({peak:.4g} N at load {peak_load:.4g}), the force fell to "
-            f"{force:.4g} N, below {fraction:g} of the peak, at load {lam:.4g}"
-        )
-        if not self._path_start:  # no plate (or nothing under it at the start)
-            return said
-        if self._loaded() and system.force_rate(state) > fraction * self._initial_rate:
-            return None  # the plate bears on a specimen that resists again
-        stiffness = self._load_path()
-        if stiffness > fraction * self._path_start:
-            return None  # the plate will bear on a specimen that still resists
-        kept = stiffness / self._path_start
-        return (
-            f"{said}; under the loading plate the specimen kept {kept:.2g} of its stiffness "
-            "there at the start: no load path is left"
+        return force_fraction_end(
+            stage,
+            self._peak,
+            system.force(state, lam),
+            lam,
+            broke=bool(self.broken_order),
+            path_start=self._load_path_watch.start,
+            plate_resists=lambda: (
+                self._loaded()
+                and system.force_rate(state) > stage.stop_force_fraction * self._initial_rate
+            ),
+            path_stiffness=self._load_path,
         )
 
     def _loaded(self) -> bool:
@@ -453,13 +334,9 @@ class FractureSolver:
         if body is None:
             return True
         c = self.contacts
-        dofs = self._extra_dofs([body])
+        dofs = extra_dofs(self.lattice, [body])
         touching = np.isin(c.dofs, dofs).any(axis=1)
         return bool(np.any(touching & (c.status != OPEN)))
-
-    def _extra_dofs(self, bodies) -> np.ndarray:
-        bodies = np.asarray(bodies, dtype=np.int64)
-        return (self.lattice.n_dofs + 3 * bodies[:, None] + np.arange(3)).ravel()
 
     def _remove_contacts(self, positions: np.ndarray) -> None:
         """Delete contact points (material cut away, a fragment released)."""
@@ -473,14 +350,14 @@ class FractureSolver:
         lam = 0.0
         state = self._start_stage(stage)
         system = self._system
-        self._peak = (0.0, 0.0)  # the largest force of the stage and its load parameter
+        self._peak = Peak()  # the largest force of the stage and its load parameter
         self._peak_state = None
         # the stiffness of the stage at its start: a force that grows again at a good
         # part of it (a plate catching up with a specimen that sagged away) is no tail
         self._initial_rate = abs(system.force_rate(state)) if state.complete else 0.0
-        self._path_start = self._path_checked = None
+        self._load_path_watch.reset()
         if stage.stop_force_fraction and stage.load_body is not None:
-            self._path_start = self._load_path()
+            self._load_path_watch.start = self._load_path()
         self._record("start", state, lam)
         self._pending_release = None
         iterations = stalled = 0
@@ -763,9 +640,8 @@ class FractureSolver:
                 limit = (stage.max_displacement - float(d @ state.u_a)) / rate
                 if lam < limit < best[0]:
                     best = (limit, "limit")
-        peak, peak_load = self._peak
-        past = stage.post_peak_factor * peak_load
-        if stage.stop_force_fraction and peak > 0 and lam < past < best[0]:
+        past = stage.post_peak_factor * self._peak.load
+        if stage.stop_force_fraction and self._peak.force > 0 and lam < past < best[0]:
             best = (past, "past peak")  # where the force-fraction stop starts to apply
         return best
 
@@ -859,8 +735,8 @@ class FractureSolver:
             stable=stable,
         )
         self.events.append(event)
-        if stable and event.force > self._peak[0]:
-            self._peak = (event.force, lam)
+        if stable and event.force > self._peak.force:
+            self._peak = Peak(event.force, lam)
             self._peak_state = (u.copy(), self.intact.copy(), self._facet_status())
         if self.observer is not None:
             self.observer(event, u, self.intact)
@@ -918,8 +794,8 @@ class FractureSolver:
             n_solves=self._solves,
             n_factorizations=self._factorizations,
             contact_holds=self.contact_holds,
-            released_cells=np.array(self.released_cells, dtype=int),
-            released_fragments=self.released_fragments,
-            held_bodies=tuple(self.held_bodies),
+            released_cells=np.array(self.free_parts.cells, dtype=int),
+            released_fragments=self.free_parts.fragments,
+            held_bodies=self.free_parts.held_names,
             contact_released_energy=self.contact_released,
         )
