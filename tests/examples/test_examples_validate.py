@@ -24,4 +24,5 @@ def test_example_validates(path):
             assert campaign.cases and campaign.models
     else:
         config = load_study(path)
-        assert config.study
+        # the loader built the config of the study the file names
+        assert config.study == tomllib.loads(path.read_text(encoding="utf-8"))["study"]

@@ -68,9 +68,17 @@ def test_unnotched_response_elastic_stiffness_and_energy(lattice):
     stiffness = result.force[rows][1] / result.displacement[rows][1]
     assert stiffness * flexibility == pytest.approx(1.0, rel=0.10)
     assert result.energy_balance_error < 0.01
-    # the flexural strength is of the order of E eps_cr (a brittle lattice)
-    strength = 3 * result.force[rows].max() * L / (2 * b * h**2)
-    assert 0.5 < strength / (E * 1.2e-4) < 1.5
+    # the elastic limit: the first beam breaks when the nominal strain of the bottom
+    # fibre, sigma / E with sigma = 3 F L / (2 b h^2), reaches eps_cr, to within the
+    # beam-strain scatter of a random lattice and the lowest beams lying half a cell
+    # above the face (seeds 1-6: 0.90-1.13)
+    elastic = 1.2e-4 * E
+    nominal = 3 * result.force[rows] * L / (2 * b * h**2)
+    first = np.flatnonzero(result.kind[rows] == "break")[0]
+    assert nominal[first] / elastic == pytest.approx(1.0, abs=0.2)
+    # the peak: beyond the elastic limit by the cracking before it (a discrete lattice
+    # of 20 cells over the depth), never by more than half of it (seeds 1-6: 1.17-1.24)
+    assert nominal[first] <= nominal.max() < 1.5 * elastic
 
 
 def test_energy_balance_with_shrinkage_contact_and_friction(lattice):

@@ -38,7 +38,7 @@ def jsonable(value: Any) -> Any:
 def write_json(path: str | Path, data: Any) -> Path:
     """Write `data` as indented JSON to `path` (through a temporary file) and return it."""
     path = Path(path)
-    tmp = path.with_name(path.name + ".tmp")
-    tmp.write_text(json.dumps(jsonable(data), indent=2) + "\n", encoding="utf-8")
-    tmp.replace(path)
+    staging = path.with_name(path.name + ".tmp")
+    staging.write_text(json.dumps(jsonable(data), indent=2) + "\n", encoding="utf-8")
+    staging.replace(path)
     return path
