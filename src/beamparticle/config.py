@@ -175,15 +175,19 @@ class BendingConfig(Section):
     """Three-point bending set-up: supports at +-span/2 about mid-length, load at mid-span.
 
     Load and supports act through rigid plates of width ``plate_width`` (m) so that the
-    specimen is not crushed under a point load.
+    specimen is not crushed under a point load; the lattice's plates are ``hinged``
+    (they turn about their centres) or held ``square``.
     """
 
     span: float = Field(0.80, gt=0, description="distance between the supports (m)")
     plate_width: float = Field(0.01, gt=0, description="width of loading and support plates (m)")
+    plates: Literal["hinged", "square"] = Field(
+        "hinged", description="lattice plates: turning about a hinge, or held square"
+    )
 
     def to_layout(self) -> BendingLayout:
         """Return the plain :class:`~beamparticle.geometry.specimen.BendingLayout`."""
-        return BendingLayout(**self.model_dump())
+        return BendingLayout(span=self.span, plate_width=self.plate_width)
 
 
 def check_bending_fits(specimen: SpecimenConfig, bending: BendingConfig) -> None:

@@ -49,8 +49,8 @@ def test_the_plates_never_pull_in_an_avalanche(tmp_path):
     """Half the shrinkage, seed 2: a long avalanche after the peak held plate points
     closed in tension (they had flipped too often at one load) and the force went to
     -430 N. Every recorded state now has the plates pushing, and the avalanche ends
-    with the beam broken through (it stopped before with the beam still carrying 29 %
-    of its peak: the supports had been opened before the loading plate that pulled)."""
+    with no load path left (it stopped before with the beam still carrying 29 % of its
+    peak: the supports had been opened before the loading plate that pulled)."""
     results, events = run(
         tmp_path, "drying_bending_fe.toml", 2, drying={"shrinkage_coefficient": 5e-4}
     )
@@ -58,26 +58,33 @@ def test_the_plates_never_pull_in_an_avalanche(tmp_path):
     bending = events[events["stage"] == "bending"]
     assert peak > 300.0
     assert bending["force_N"].min() > -1e-9 * peak
-    assert "the specimen broke through" in results["stop_detail"]
+    assert bending["force_N"][-1] < 0.1 * peak
+    assert "no load path is left" in results["stop_detail"]
 
 
 def test_an_avalanche_runs_until_the_beam_breaks_through(tmp_path):
     """7 days of drying, seed 2: an avalanche at 0.28 mm opened every support point
     first and the run stopped, "no load path", with the beam carrying 64 % of its
     peak. The loading plate now lets go first, and the test goes on until the beam
-    breaks through."""
+    breaks through, carrying next to nothing."""
     drying = {"duration": 7 * 86400.0, "output_times": None}
     results, events = run(tmp_path, "drying_bending_fe.toml", 2, drying=drying)
     assert "the specimen broke through" in results["stop_detail"]
-    assert events["displacement_m"].max() > 3e-4
+    bending = events[events["stage"] == "bending"]
+    assert bending["force_N"][-1] < 0.1 * results["peak_force_N"]
 
 
-def test_a_beam_broken_through_is_diagnosed_not_called_ill_conditioned(tmp_path):
+@pytest.mark.parametrize("plates", ["hinged", "square"])
+def test_a_beam_broken_through_is_diagnosed_not_called_ill_conditioned(tmp_path, plates):
     """Seed 6 of the reference beam: after its first avalanche two halves touch at a few
-    points, a near-mechanism the exact rank test missed ("an ill-conditioned state")."""
-    results, _ = run(tmp_path, "three_point_bending.toml", 6)
+    points, a near-mechanism the exact rank test missed ("an ill-conditioned state").
+    With square plates the halves are nearly free (held to 1e-5 of the stiffness); on
+    hinged plates they are free, the broken beam turning with its plates."""
+    results, _ = run(tmp_path, "three_point_bending.toml", 6, bending={"plates": plates})
     assert results["stop_reason"] == StopReason.NO_LOAD_PATH
-    assert "nearly" in results["stop_detail"]
+    assert "the specimen broke through" in results["stop_detail"]
+    if plates == "square":
+        assert "nearly" in results["stop_detail"]
     assert "broke through" in results["stop_detail"]
 
 

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from beamparticle.coupling.shrinkage import beam_eigenstrain, drying_profile_shrinkage
+from beamparticle.errors import InputError
 from beamparticle.geometry.specimen import BendingLayout, Specimen
 from beamparticle.lattice.backends import available_backends
 from beamparticle.lattice.bending import (
@@ -118,10 +119,17 @@ def plate_stage(setup, name, moving_plate, rate):
     )
 
 
-def solve(lattice, stages, setup):
-    """Run `stages` on `lattice` with the three plates and the weight of `setup`."""
+def solve(lattice, stages, setup, **extra):
+    """Run `stages` on `lattice` with the three plates, hinges and weight of `setup`
+    (`extra`: more arguments of the solver)."""
     solver = FractureSolver(
-        lattice, CRITERION, ContactLaw(0.3), extra_bodies=PLATES, body_force=setup.body_force()
+        lattice,
+        CRITERION,
+        ContactLaw(0.3),
+        extra_bodies=PLATES,
+        body_force=setup.body_force(),
+        foundation=setup.hinges(),
+        **extra,
     )
     result = solver.run(stages)
     return result, solver
@@ -331,7 +339,8 @@ def test_energy_given_up_at_contact_switches_is_counted():
 def test_a_beam_broken_through_ends_the_test_without_a_load_path():
     """Run to its end with no stop on the force, the small beam of seed 4 breaks through
     beside the loading plate: no load path is left, and the stop says so (it was a
-    "mechanism")."""
+    "mechanism"): the two pieces, or the piece under the loading plate alone (the right
+    support is a roller: nothing else holds it once the crack faces part), are free."""
     lattice = rig_lattice(4)
     loading = LatticeBendingLoading(
         control="displacement", max_displacement=6e-4, stop_force_fraction=0.0
@@ -340,16 +349,23 @@ def test_a_beam_broken_through_ends_the_test_without_a_load_path():
         lattice, BEAM, LAYOUT, loading, CRITERION, ContactLaw(0.3), density=2400.0
     )
     assert result.stop_reason == StopReason.NO_LOAD_PATH
-    assert "the specimen broke through into 2 pieces" in result.stop_detail
+    assert any(
+        free in result.stop_detail
+        for free in (
+            "the specimen broke through into 2 pieces",
+            "the part under the loading plate broke free",
+        )
+    )
     assert result.force[-1] < 0.05 * result.force.max()
 
 
-def test_the_pin_alone_holds_the_beam_horizontally_and_carries_nothing(lattice):
-    """Frictionless supports, square plates, the pin at mid-height: the test is
-    statically determinate and its loads are vertical, so the pin's horizontal reaction
-    is zero (round-off) at every stage end, through the cracking; a hold that restrained
-    a fibre in bending (an arch) would carry a force."""
-    setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0)
+@pytest.mark.parametrize("plates", ["hinged", "square"])
+def test_the_pin_alone_holds_the_beam_horizontally_and_carries_nothing(lattice, plates):
+    """Frictionless supports, the pin at mid-height: the test is statically determinate
+    and its loads are vertical, so the pin's horizontal reaction is zero (round-off) at
+    every stage end, through the cracking; a hold that restrained a fibre in bending
+    (an arch) would carry a force."""
+    setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0, plates=plates)
     assert setup.plates[0].friction == 0.0
     stages = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)
     result, solver = solve(lattice, stages, setup)
@@ -372,16 +388,79 @@ def test_an_overhang_cut_off_the_beam_stops_the_run_as_a_mechanism(lattice):
     assert 0.02 < overhang / lattice.n_cells < 0.25
     setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0)
     stages = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)
-    solver = FractureSolver(
-        lattice,
-        CRITERION,
-        ContactLaw(0.3),
-        extra_bodies=PLATES,
-        body_force=setup.body_force(),
-        initially_broken=cut,
-    )
-    result = solver.run(stages)
+    result, _ = solve(lattice, stages, setup, initially_broken=cut)
     assert result.stop_reason == StopReason.MECHANISM
     assert result.stop_detail.startswith("in stage resting:")
     assert f"{overhang} cells in 1 piece(s)" in result.stop_detail
     assert "a part of the specimen broke free" in result.stop_detail
+
+
+def test_hinged_plates_turn_with_the_beam_and_carry_no_moment(lattice):
+    """Hinged plates follow the turn of the beam where they bear on it: the supports turn
+    the ways of the beam's ends (opposite senses, by symmetry), and their hinges carry a
+    moment far below the reaction times the plate's half-width; square plates do not
+    turn at all. The moment of a hinge moves its support's reaction by ``M / R``, which
+    stays below 1 % of half the plate's width."""
+    setup = lattice_bending_setup(lattice, BEAM, LAYOUT)
+    stages = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)
+    stages[-1] = dataclasses.replace(stages[-1], end=5e-6)  # elastic: before the first break
+    result, solver = solve(lattice, stages, setup)
+    assert np.count_nonzero(result.broken_stage == "bending") == 0
+    theta = solver.u[[setup.plate_dof(p, "theta") for p in range(3)]]
+    left, right = theta[0], theta[1]
+    assert left < 0 < right  # the left end turns clockwise, the right one anticlockwise
+    assert right == pytest.approx(-left, rel=0.2)
+    moment = setup.hinges().stiffness[:2] * np.abs(theta[:2])
+    reaction = result.force[-1] / 2
+    assert np.all(moment / reaction < 0.01 * LAYOUT.plate_width / 2)
+
+    square = lattice_bending_setup(lattice, BEAM, LAYOUT, plates="square")
+    stages = lattice_bending_stages(square, LatticeBendingLoading(), shrinkage=False)
+    stages[-1] = dataclasses.replace(stages[-1], end=5e-6)
+    _, solver = solve(lattice, stages, square)
+    assert np.all(solver.u[[square.plate_dof(p, "theta") for p in range(3)]] == 0.0)
+    assert square.hinges() is None
+
+
+def test_the_plates_are_checked():
+    with pytest.raises(InputError, match="hinged, square"):
+        lattice_bending_setup(rig_lattice(3), BEAM, LAYOUT, plates="loose")
+
+
+def test_a_hinged_plate_that_lets_go_keeps_its_turn(lattice):
+    """A beam cut half through beside its mid-span, pressed until it cracks, turns under
+    the loading plate for good, and the hinged plate turns with it; the plate then
+    moves back up and lets go. Touching nothing, it keeps the turn it had when it let
+    go, that of the beam under it, instead of springing back to square on its hinge
+    (it would come down on the beam on a corner, and flip open and closed at one
+    load)."""
+    x = lattice.positions[lattice.beam_cells]
+    cut_x = BEAM.length / 2 + 0.015
+    cut = np.flatnonzero(
+        (x[:, :, 0].min(axis=1) < cut_x)
+        & (x[:, :, 0].max(axis=1) >= cut_x)
+        & (x[:, :, 1].max(axis=1) < BEAM.height / 2)
+    )
+    setup = lattice_bending_setup(lattice, BEAM, LAYOUT, density=2400.0)
+    resting = lattice_bending_stages(setup, LatticeBendingLoading(), shrinkage=False)[0]
+    measure = np.zeros(setup.n_dofs)
+    measure[setup.plate_dof(2)] = -1.0
+    press = dataclasses.replace(
+        plate_stage(setup, "press", 2, -1.0), force_measure=measure, end=4e-5
+    )
+    lift = dataclasses.replace(
+        plate_stage(setup, "lift", 2, +1.0), contacts=None, end=8e-5, force_measure=measure
+    )
+    result, solver = solve(lattice, [resting, press, lift], setup, initially_broken=cut)
+    assert result.stop_reason == StopReason.MAX_DISPLACEMENT
+    assert np.count_nonzero(result.broken_stage == "press") > 10
+    theta = setup.plate_dof(2, "theta")
+    on_plate = np.isin(solver.contacts.dofs, [theta - 2, theta - 1, theta]).any(axis=1)
+    assert np.all(solver.contacts.status[on_plate] == 0)  # it let go of the beam
+    assert result.force[-1] == 0.0
+    hinge = list(solver.network.foundation.dofs).index(theta)
+    kept = solver.network.foundation.reference[hinge]
+    beneath = solver.u[3 * setup.plates[2].cells + 2].mean()  # the turn of the cells
+    assert abs(kept) > 1e-5  # rad
+    assert kept == pytest.approx(beneath, rel=0.05)
+    assert solver.u[theta] == pytest.approx(kept, rel=1e-6)  # the hinge carries nothing

@@ -158,9 +158,10 @@ def contact_changes(
     new[to_stick] = STICK
     held_wanted = False
     if held is not None:
-        # a held point keeps its state, save that it opens when it pulls: a plate or a
-        # facet never holds in tension (the flips that cycle are those of friction)
-        held = held & ~open_now
+        # a held point keeps its state, save that it opens when it pulls and closes
+        # when it is penetrated: a plate or a facet never holds in tension nor lets a
+        # body through (the flips that cycle are those of friction)
+        held = held & ~open_now & ~close_now
         held_wanted = bool(np.any(held & (new != c.status)))
         new[held] = c.status[held]
     changed = np.flatnonzero(new != c.status)

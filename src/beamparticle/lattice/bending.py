@@ -3,12 +3,15 @@
 Set-up: a beam ``length x height`` on two supports ``span`` apart, loaded at mid-span,
 through rigid plates ``plate_width`` wide (:mod:`beamparticle.lattice.plates`) in
 unilateral contact with the cells of the faces: they push and never pull, and the beam
-may lift off. The plates are held square (they translate, and do not turn): a plate
-free to turn about a hinge tips without resistance as soon as the points it still
-touches lie on one side of the hinge (one point left after an avalanche of breaks), a
-free motion that a quasi-static solver cannot follow; a square plate instead bears on
-its inner points when the beam's end turns, so that the reaction moves by at most half
-the plate's width (5 mm of an 800 mm span) and, pushing only, it cannot clamp the beam.
+may lift off. The plates are hinged by default (``plates = "hinged"``): each turns
+about its centre, with a hinge spring so weak that it carries no moment to speak of
+(:func:`~beamparticle.lattice.plates.hinge_stiffness`), so the plate follows the turn
+of the beam's end and bears where the beam presses; a plate that touches the beam on
+one side of its hinge only tips until it bears on the points that hold it.
+``plates = "square"`` holds them square instead (they translate, and do not turn): a
+square plate bears on its inner points when the beam's end turns, so that the reaction
+moves by at most half the plate's width (5 mm of an 800 mm span) and, pushing only, it
+cannot clamp the beam.
 The beam is held horizontally by a pin: the core cell at mid-height above the left
 support has its horizontal displacement held in the resting stage and the test (at
 mid-height, so that the hold restrains no fibre of the beam in bending: the test is
@@ -64,7 +67,8 @@ from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureResult, FractureSolver, Stage
 from beamparticle.lattice.model import Lattice, cell_dofs, dof
-from beamparticle.lattice.plates import RigidPlate, place_plate, plate_contacts
+from beamparticle.lattice.plates import RigidPlate, hinge_stiffness, place_plate, plate_contacts
+from beamparticle.lattice.springs import Foundation
 from beamparticle.stopping import StopReason
 
 __all__ = [
@@ -75,6 +79,7 @@ __all__ = [
     "run_lattice_bending",
     "CONTROLS",
     "PLATES",
+    "PLATE_ROTATIONS",
 ]
 
 #: the rigid bodies beyond the cells, in the order of their DOFs
@@ -85,6 +90,8 @@ GRAVITY = 9.80665
 #: what the bending test prescribes: the load plate's displacement, or the crack mouth
 #: opening (``auto``: the opening for a notched beam, the displacement otherwise)
 CONTROLS = ("auto", "displacement", "crack_opening")
+#: how the plates may turn: about a hinge at their centre, or not at all
+PLATE_ROTATIONS = ("hinged", "square")
 
 
 @dataclass(frozen=True)
@@ -117,7 +124,8 @@ class LatticeBendingSetup:
     ``roller`` the core cells holding the beam at rest (the pin also holds it
     horizontally in the resting stage and the test); ``notch_cells`` and
     ``notch_beams`` what the notch cuts; ``mouth_cells`` the bottom cells on each side
-    of the notch, whose relative horizontal displacement is the crack mouth opening.
+    of the notch, whose relative horizontal displacement is the crack mouth opening;
+    ``hinged`` whether the plates turn about their centres (else they are held square).
     """
 
     lattice: Lattice
@@ -128,6 +136,7 @@ class LatticeBendingSetup:
     notch_beams: np.ndarray
     mouth_cells: tuple[int, int] | None
     density: float = 0.0
+    hinged: bool = True
 
     @property
     def n_dofs(self) -> int:
@@ -154,9 +163,19 @@ class LatticeBendingSetup:
 
     def held_in_test(self) -> np.ndarray:
         """DOFs held in the resting stage and the test besides the plates' ``uy``: the
-        ``ux`` and ``theta`` of each plate (held square) and the ``ux`` of the pin."""
-        plates = [self.plate_dof(p, c) for p in range(len(self.plates)) for c in ("ux", "theta")]
+        ``ux`` of each plate, its ``theta`` if it is held square, and the ``ux`` of the
+        pin."""
+        components = ("ux",) if self.hinged else ("ux", "theta")
+        plates = [self.plate_dof(p, c) for p in range(len(self.plates)) for c in components]
         return np.r_[plates, dof([self.pin], "ux")]
+
+    def hinges(self) -> Foundation | None:
+        """The hinge springs on the plates' ``theta`` (N m/rad), None for square plates."""
+        if not self.hinged:
+            return None
+        dofs = [self.plate_dof(p, "theta") for p in range(len(self.plates))]
+        stiffness = [hinge_stiffness(self.lattice, plate) for plate in self.plates]
+        return Foundation(np.array(dofs), np.array(stiffness))
 
     def plate_dof(self, plate: int, component: str = "uy") -> int:
         """DOF of plate 0 (left support), 1 (right support), 2 (load): ux, uy or theta."""
@@ -177,13 +196,19 @@ def lattice_bending_setup(
     *,
     support_friction: float = 0.0,
     density: float = 0.0,
+    plates: str = "hinged",
 ) -> LatticeBendingSetup:
     """Return the plates, holds and notch cut of three-point bending of `lattice`.
 
     `support_friction` is the Coulomb coefficient of the left support (0: none; the
     beam is held horizontally by a pin at the core cell above it); `density` (kg/m^3)
-    gives the beam its weight.
+    gives the beam its weight; `plates` is one of :data:`PLATE_ROTATIONS`.
     """
+    if plates not in PLATE_ROTATIONS:
+        raise InputError(
+            f"expected one of {', '.join(PLATE_ROTATIONS)}, got {plates!r}",
+            key="bending.plates",
+        )
     if not support_friction >= 0:
         raise InputError(
             f"expected a friction coefficient >= 0, got {support_friction}",
@@ -192,7 +217,7 @@ def lattice_bending_setup(
     middle = specimen.length / 2
     left, right = middle - layout.span / 2, middle + layout.span / 2
     width = layout.plate_width
-    plates = (
+    bodies = (
         place_plate(lattice, PLATES[0], "bottom", left, width, friction=support_friction),
         place_plate(lattice, PLATES[1], "bottom", right, width),
         place_plate(lattice, PLATES[2], "top", middle, width),
@@ -221,20 +246,21 @@ def lattice_bending_setup(
                 "the notch cuts no beam: make it deeper or wider than a cell",
                 key="specimen.notch_depth",
             )
-        for plate in plates:
+        for plate in bodies:
             if np.isin(plate.cells, notch_cells).any():
                 raise InputError(
                     f"the notch cuts cells under the {plate.name}", key="specimen.notch_position"
                 )
     return LatticeBendingSetup(
         lattice,
-        plates,
+        bodies,
         _nearest_core_cell(lattice, left),
         _nearest_core_cell(lattice, right),
         notch_cells,
         notch_beams,
         mouth,
         float(density),
+        hinged=plates == "hinged",
     )
 
 
@@ -291,9 +317,10 @@ def lattice_bending_stages(
     load_v = setup.plate_dof(2)
     supports_v = [setup.plate_dof(0), setup.plate_dof(1)]
 
-    # the plates held square, and the pin: the core cell above the left support held
-    # horizontally, so that the beam keeps its place whatever its contacts with the
-    # supports do (all of them may slip, or lift off, after an avalanche of breaks)
+    # the plates' ux (and theta if they are square), and the pin: the core cell above
+    # the left support held horizontally, so that the beam keeps its place whatever its
+    # contacts with the supports do (all of them may slip, or lift off, after an
+    # avalanche of breaks)
     fixed = np.r_[setup.held_in_test(), supports_v, notch_dofs]
     reaction = np.zeros(N)
     reaction[supports_v] = 1.0  # the upward reactions of the supports
@@ -372,6 +399,7 @@ def run_lattice_bending(
     creep_coefficient: float = 0.0,
     support_friction: float = 0.0,
     density: float = 0.0,
+    plates: str = "hinged",
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
@@ -383,11 +411,16 @@ def run_lattice_bending(
     seeds); `notch_before` cuts the notch before the shrinkage instead of after it;
     `creep_coefficient` (phi >= 0) relaxes the shrinkage stresses (effective modulus);
     `support_friction` is the Coulomb coefficient of the left support (0: none);
-    `density`
-    (kg/m^3) the beam's, for its weight on the supports (0: weightless).
+    `density` (kg/m^3) the beam's, for its weight on the supports (0: weightless);
+    `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`).
     """
     setup = lattice_bending_setup(
-        lattice, specimen, layout, support_friction=support_friction, density=density
+        lattice,
+        specimen,
+        layout,
+        support_friction=support_friction,
+        density=density,
+        plates=plates,
     )
     solver = FractureSolver(
         lattice,
@@ -396,6 +429,7 @@ def run_lattice_bending(
         extra_bodies=PLATES,
         beam_eigenstrain=beam_eigenstrain,
         body_force=setup.body_force(),
+        foundation=setup.hinges(),
         options=options,
         progress=progress,
         observer=observer,

@@ -130,7 +130,11 @@ class FractureSolver:
         multiplier that starts at 0 and follows each stage's ``body_rate``.
     foundation : Foundation, optional
         Springs tying DOFs to the fixed ground (the substrate under a drying skin,
-        :mod:`beamparticle.lattice.skin`).
+        :mod:`beamparticle.lattice.skin`). A spring on the rotation of an extra body is
+        its hinge (a hinged plate, :mod:`beamparticle.lattice.plates`): when a contact
+        switch leaves the body touching at one point or none, the hinge's rest angle
+        moves to the body's turn then, so that a plate letting go of the specimen keeps
+        its turn.
     options : FractureOptions, optional
         Numerical settings (backend, limits, resynchronisation).
     progress : Progress, optional
@@ -198,6 +202,13 @@ class FractureSolver:
         self._pending_release = None
         self._load_path_watch = LoadPathWatch(self.network, self.backend)
         self._initial_rate = 0.0
+        # the hinges: (extra body, its position in the foundation's DOFs)
+        self._hinges: list[tuple[int, int]] = []
+        if foundation is not None:
+            for position, dof in enumerate(self.network.foundation.dofs):
+                body, component = divmod(int(dof) - lattice.n_dofs, 3)
+                if body >= 0 and component == 2:
+                    self._hinges.append((body, position))
 
     @property
     def intact(self) -> np.ndarray:
@@ -476,7 +487,9 @@ class FractureSolver:
         beam back): the points are then put back and the first half of them switched
         (and so on down to one), the others following from the new state; a single
         point whose switch leaves a free motion has it released or reported
-        (:meth:`_guarded`). Not `together`: one point at a time from the start.
+        (:meth:`_guarded`). Not `together`: one point at a time from the start, save that
+        a point whose switch alone leaves a free motion is switched with the other
+        changes (and their halves) before it is taken for a mechanism.
         """
         system = self._system
         complete = state.complete
@@ -490,24 +503,80 @@ class FractureSolver:
                 change.plastic_slip,
             )
 
-        trial = changes if together else changes.first()
-        while len(trial.points) > 1:
+        def attempt(trial: ContactChanges, state: State) -> tuple[State | None, State]:
+            """The state solved after `trial`, or None and the state restored before it."""
             c, points = self.contacts, trial.points
             before = (c.status[points].copy(), c.slip_sign[points].copy())
             before += (c.plastic_slip[points].copy(),)
+            references = None
             try:
                 switch(trial)()
-                return system.solve_complete() if complete else system.solve_at(lam)
+                references = self._follow_hinges(trial, state, lam)
+                return (system.solve_complete() if complete else system.solve_at(lam)), state
             except SingularMatrixError:
+                if references is not None:
+                    self.network.foundation.reference[:] = references
                 logger.info(
-                    "at load %g, %d contact points switched together leave a free motion: "
-                    "switching the first half of them",
+                    "at load %g, %d contact point(s) switched leave a free motion: switching %s",
                     lam,
                     len(points),
+                    "the first half of them" if len(points) > 1 else "it with the others",
                 )
-                state = system.restore_contacts(points, *before)
-                trial = trial.first(len(points) // 2)
-        return self._guarded(state, lam, switch(trial), complete=complete)
+                return None, system.restore_contacts(points, *before)
+
+        trial = changes
+        if not together and len(changes.points) > 1:
+            # a point whose switch alone leaves a free motion (the last point of a
+            # support opening as the beam settles on another) goes with the others
+            solved, state = attempt(changes.first(), state)
+            if solved is not None:
+                return solved
+        while len(trial.points) > 1:
+            solved, state = attempt(trial, state)
+            if solved is not None:
+                return solved
+            trial = trial.first(len(trial.points) // 2)
+
+        def switch_one():
+            switch(trial)()
+            self._follow_hinges(trial, state, lam)
+
+        return self._guarded(state, lam, switch_one, complete=complete)
+
+    def _follow_hinges(self, trial: ContactChanges, state: State, lam: float):
+        """Move the rest angle of each hinge whose body `trial` left touching the specimen
+        at one point or none to the body's turn in `state` at `lam`; return the
+        references before, or None if none moved.
+
+        A hinged plate on one point, or none, is free to turn (nothing holds its turn
+        but its hinge spring): it keeps the turn it had instead of springing back to
+        square (which would bring it down on the beam on a corner), and it still tips
+        under a load off its hinge, until it bears on a second point.
+        """
+        if not self._hinges:
+            return None
+        c = self.contacts
+        switched = c.dofs[trial.points]
+        foundation = self.network.foundation
+        u = None
+        positions, angles = [], []
+        for body, position in self._hinges:
+            dofs = extra_dofs(self.lattice, [body])
+            if not np.isin(switched, dofs).any():
+                continue
+            touching = np.isin(c.dofs, dofs).any(axis=1) & (c.status != OPEN)
+            if np.count_nonzero(touching) > 1:
+                continue
+            u = state.u(lam) if u is None else u
+            angle = u[foundation.dofs[position]]
+            if angle != foundation.reference[position]:
+                positions.append(position)
+                angles.append(angle)
+        if not positions:
+            return None
+        references = foundation.reference.copy()
+        self._system.move_ground_reference(np.array(positions), np.array(angles))
+        return references
 
     def _guarded(self, state: State, lam: float, change, *, complete: bool = False) -> State:
         """Apply `change` (or complete the state if None) and solve; release loose fragments.

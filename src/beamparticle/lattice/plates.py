@@ -7,10 +7,17 @@ the contact law of broken facets (:mod:`beamparticle.lattice.contact`): the plat
 pushes and never pulls, the cell may lift off. A plate may have Coulomb friction or
 none. The plate spreads its load over several cells, so the specimen is not crushed
 under a single loaded cell; the test that uses it chooses which of its DOFs to hold
-(the bending test holds them square, :mod:`beamparticle.lattice.bending`). Its normal
-stiffness per point is ``stiffness_factor`` times the median axial beam stiffness, far
-above the cells' own (a rigid plate), and so is its tangential stiffness while it
-sticks.
+(:mod:`beamparticle.lattice.bending`). Its normal stiffness per point is
+:data:`STIFFNESS_FACTOR` times the median axial beam stiffness, far above the cells'
+own (a rigid plate), and so is its tangential stiffness while it sticks.
+
+A hinged plate turns freely about its centre. Free, its rotation would be a mechanism
+whenever it touches the beam at one point only, or at points on one side of the hinge
+(a plate about to tip onto its next point), a state the event-driven solver passes
+through; :func:`hinge_stiffness` gives the hinge a rotational spring
+:data:`HINGE_FACTOR` times the rotational stiffness of the plate bedded on all its
+points, which keeps the system regular and carries a negligible moment (the plate
+turns until it bears on the points that hold it).
 """
 
 from __future__ import annotations
@@ -23,10 +30,19 @@ from beamparticle.errors import InputError
 from beamparticle.lattice.contact import ContactBatch
 from beamparticle.lattice.kinematics import relative_motion_rows
 
-__all__ = ["RigidPlate", "place_plate", "plate_contacts"]
+__all__ = [
+    "RigidPlate",
+    "place_plate",
+    "plate_contacts",
+    "contact_stiffness",
+    "hinge_stiffness",
+    "HINGE_FACTOR",
+]
 
 #: plate contact stiffness / median axial beam stiffness
 STIFFNESS_FACTOR = 1e3
+#: hinge stiffness / rotational stiffness of the plate bedded on all its points
+HINGE_FACTOR = 1e-7
 
 
 @dataclass(frozen=True)
@@ -42,6 +58,19 @@ class RigidPlate:
     width: float
     cells: np.ndarray
     friction: float = 0.0
+
+
+def contact_stiffness(lattice) -> float:
+    """Normal (and sticking tangential) stiffness of each plate contact point (N/m)."""
+    return STIFFNESS_FACTOR * float(np.median(lattice.mode_stiffness[:, 0]))
+
+
+def hinge_stiffness(lattice, plate: RigidPlate) -> float:
+    """Rotational stiffness of the hinge of `plate` (N m/rad): :data:`HINGE_FACTOR`
+    times ``k sum_i (x_i - centre)^2``, the plate's rotational stiffness when every
+    point it covers bears on it (``k``: :func:`contact_stiffness`)."""
+    arm = lattice.positions[plate.cells, 0] - plate.centre
+    return HINGE_FACTOR * contact_stiffness(lattice) * float(np.sum(arm**2))
 
 
 def place_plate(
@@ -90,7 +119,7 @@ def plate_contacts(
             cell_dofs, at_cell, plate_dofs, centre, points, tangent
         )
         parts.append((dofs, normal_rows, tangential_rows, np.full(k, plate.friction)))
-    stiffness = STIFFNESS_FACTOR * float(np.median(lattice.mode_stiffness[:, 0]))
+    stiffness = contact_stiffness(lattice)
     dofs, normal, tangential, friction = (
         np.concatenate(column) for column in zip(*parts, strict=True)
     )

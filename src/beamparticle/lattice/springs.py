@@ -34,11 +34,15 @@ __all__ = ["SpringNetwork", "SpringForces", "Foundation"]
 @dataclass(frozen=True)
 class Foundation:
     """Springs from DOFs to the fixed ground: ``dofs`` (k,) distinct DOF indices and
-    their ``stiffness`` (k,) (N/m for a translation); the force on DOF ``i`` is
-    ``-stiffness_i u_i``."""
+    their ``stiffness`` (k,) (N/m for a translation, N m/rad for a rotation); the force
+    on DOF ``i`` is ``-stiffness_i (u_i - reference_i)``. The ``reference`` (k,) (zero
+    unless given) is the rest position of each spring: the solver may move it (the
+    hinge of a plate that lets go of the specimen keeps its turn,
+    :meth:`~beamparticle.lattice.stage_system.StageSystem.move_ground_reference`)."""
 
     dofs: np.ndarray
     stiffness: np.ndarray
+    reference: np.ndarray | None = None
 
     def __post_init__(self) -> None:
         dofs = np.asarray(self.dofs, dtype=np.int64)
@@ -47,8 +51,11 @@ class Foundation:
             raise ValueError("a foundation ties each DOF at most once")
         if not np.all(stiffness > 0):
             raise ValueError("foundation stiffnesses must be positive")
+        reference = np.zeros(dofs.shape) if self.reference is None else self.reference
+        reference = np.broadcast_to(np.asarray(reference, dtype=float), dofs.shape).copy()
         object.__setattr__(self, "dofs", dofs)
         object.__setattr__(self, "stiffness", stiffness)
+        object.__setattr__(self, "reference", reference)
 
     def matrix(self, n_dofs: int) -> sp.csc_matrix:
         """Return the (N, N) diagonal stiffness of the springs."""
@@ -265,7 +272,10 @@ class SpringNetwork:
         tangential[slip] = -c.slip_sign[slip] * c.friction[slip] * normal[slip]
         ground = None
         if self.foundation is not None:
-            ground = self.foundation.stiffness * u[self.foundation.dofs]
+            ground = u[self.foundation.dofs]
+            if offsets:
+                ground = ground - self.foundation.reference
+            ground = self.foundation.stiffness * ground
         return SpringForces(beam, normal, tangential, gap, slide, ground)
 
     def internal_force(self, forces: SpringForces) -> np.ndarray:

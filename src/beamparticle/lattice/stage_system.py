@@ -445,6 +445,20 @@ class StageSystem:
         self._update_slip_terms()
         return self.solve_full()
 
+    def move_ground_reference(self, positions: np.ndarray, reference: np.ndarray) -> None:
+        """Move the rest positions of foundation springs `positions` (indices into the
+        foundation's DOFs) to `reference`; the stiffness is unchanged, the residual
+        records the change of their forces (solve next)."""
+        foundation = self.network.foundation
+        change = reference - foundation.reference[positions]
+        # the spring force k (u - reference) at the old solution changes by -k change
+        np.add.at(
+            self._pending[:, 0],
+            foundation.dofs[positions],
+            -foundation.stiffness[positions] * change,
+        )
+        foundation.reference[positions] = reference
+
     def switch_contacts(
         self, points: np.ndarray, new: np.ndarray, sign=None, new_plastic_slip=None
     ) -> None:

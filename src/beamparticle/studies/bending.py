@@ -148,6 +148,7 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
         creep_coefficient=config.shrinkage.creep_coefficient,
         support_friction=config.contact.support_friction,
         density=config.material.density,
+        plates=config.bending.plates,
         options=FractureOptions(
             backend=config.solver.backend, max_events=config.loading.max_events
         ),

@@ -82,10 +82,11 @@ def test_rate_decisions_switch_one_point_at_a_time():
 
 
 def test_held_points_keep_their_state_and_are_reported():
+    """A sticking point whose friction is exceeded (it would slip) keeps sticking."""
     held = np.array([True])
     changes, wanted = contact_changes(
-        points([OPEN]),
-        values(gap=-1e-9),
+        points([STICK], mu=0.3),
+        values(normal=10.0, tangential=5.0),
         0.0,
         force_floor=1e-9,
         gap_floor=1e-15,
@@ -126,6 +127,16 @@ def test_a_held_point_still_opens_when_it_pulls():
     """The flip limit holds a point's state, but never keeps it closed in tension."""
     state = points([STICK, STICK])
     vals = values(normal=-5.0, n=2)
+    changes, wanted = contact_changes(
+        state, vals, 0.0, force_floor=1e-9, gap_floor=1e-15, held=np.array([True, False])
+    )
+    assert list(changes.points) == [0, 1] and not wanted
+
+
+def test_a_held_point_still_closes_when_it_is_penetrated():
+    """The flip limit holds a point's state, but never keeps it open through a body."""
+    state = points([OPEN, OPEN])
+    vals = values(gap=-1e-6, n=2)
     changes, wanted = contact_changes(
         state, vals, 0.0, force_floor=1e-9, gap_floor=1e-15, held=np.array([True, False])
     )
