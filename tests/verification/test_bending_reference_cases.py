@@ -99,3 +99,14 @@ def test_the_notched_beam_after_drying_starts_its_test(tmp_path):
     # stresses (the preload this test was written for was -363 N): 2.1e-7 N, 1.1e-9 of
     # the peak, with the SuiteSparse of Debian 12
     assert abs(bending["force_N"][0]) < 1e-8 * results["peak_force_N"]
+
+
+def test_a_plate_that_lets_go_under_opening_control_is_said_so(tmp_path):
+    """Case 4, seed 2, at the example's values: an avalanche at 5 times the opening of
+    the peak springs the beam away from the loading plate, and the load can no longer
+    hold the crack opening. The stop says that, not "or the specimen broke through"."""
+    notch = {"notch_depth": 0.05, "notch_width": 0.002}
+    results, events = run(tmp_path, "drying_bending_fe.toml", 2, specimen=notch)
+    assert results["stop_reason"] == StopReason.NO_LOAD_PATH
+    assert "the loading plate has let go of the specimen" in results["stop_detail"]
+    assert "broke" not in results["stop_detail"]

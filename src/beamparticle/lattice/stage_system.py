@@ -304,10 +304,24 @@ class StageSystem:
         response = float(self.stage.control @ pattern_response)
         if not abs(response) > 0:
             raise NoLoadPathError(
-                "the controlled opening no longer responds to the load (the loading plate "
-                "has let go of the specimen, or the specimen broke through)"
+                f"the controlled opening no longer responds to the load: {self._why_no_response()}"
             )
         return response
+
+    def _why_no_response(self) -> str:
+        """What cut the controlled opening off from the load, said plainly."""
+        body = self.stage.load_body
+        if body is None:
+            return "nothing carries the load pattern to it"
+        first = self.network.lattice.n_dofs + 3 * body
+        c = self.network.contacts
+        on_plate = np.any((c.dofs >= first) & (c.dofs < first + 3), axis=1)
+        if not np.any(on_plate & (c.status != OPEN)):
+            return (
+                "the loading plate has let go of the specimen (an avalanche of breaks sprang "
+                "the beam away from it), and the load cannot hold the opening any more"
+            )
+        return "the specimen under the loading plate broke away from the crack mouth"
 
     def _finish(self, raw: np.ndarray) -> State:
         u_a, u_b = raw[:, 0].copy(), raw[:, 1].copy()
