@@ -63,6 +63,7 @@ def test_surface_cracking_example_quick(tmp_path):
     assert broken == sorted(broken)  # cracks stay
 
 
+@pytest.mark.heavy
 def test_a_skin_that_shrinks_enough_cracks_into_cells_measured_like_a_photograph(tmp_path):
     """A stronger shrinkage (k_sh four times the default) on a free-edged bonded skin:
     a network of closed cells, whose statistics are those of analyze-image run on the
@@ -127,6 +128,7 @@ def test_bad_surface_inputs_exit_2_with_one_line_naming_the_key(tmp_path, text, 
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.heavy
 def test_restraints_as_cases_of_a_campaign_average_the_crack_statistics(tmp_path):
     """Each restraint a case, the statistics the Monte Carlo means of its realizations."""
     (tmp_path / "skin.toml").write_text(
