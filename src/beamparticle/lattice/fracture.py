@@ -44,8 +44,8 @@ from beamparticle.lattice.active_set import ContactChanges, contact_changes
 from beamparticle.lattice.backends import Backend, SingularMatrixError, get_backend
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
-from beamparticle.lattice.free_parts import FreeParts, extra_dofs
-from beamparticle.lattice.model import cell_dofs
+from beamparticle.lattice.free_parts import FreeParts
+from beamparticle.lattice.model import cell_dofs, extra_dofs
 from beamparticle.lattice.springs import SpringNetwork
 from beamparticle.lattice.stage_system import StageSystem, State
 from beamparticle.lattice.stages import (
@@ -345,9 +345,7 @@ class FractureSolver:
         if body is None:
             return True
         c = self.contacts
-        dofs = extra_dofs(self.lattice, [body])
-        touching = np.isin(c.dofs, dofs).any(axis=1)
-        return bool(np.any(touching & (c.status != OPEN)))
+        return bool(np.any(c.status[c.touching(extra_dofs(self.lattice, [body]))] != OPEN))
 
     def _remove_contacts(self, positions: np.ndarray) -> None:
         """Delete contact points (material cut away, a fragment released)."""
@@ -564,8 +562,7 @@ class FractureSolver:
             dofs = extra_dofs(self.lattice, [body])
             if not np.isin(switched, dofs).any():
                 continue
-            touching = np.isin(c.dofs, dofs).any(axis=1) & (c.status != OPEN)
-            if np.count_nonzero(touching) > 1:
+            if np.count_nonzero(c.status[c.touching(dofs)] != OPEN) > 1:
                 continue
             u = state.u(lam) if u is None else u
             angle = u[foundation.dofs[position]]

@@ -28,9 +28,9 @@ import numpy as np
 from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.load_path import plate_footprint
 from beamparticle.lattice.mechanisms import Mechanism, NoLoadPathError, find_mechanisms
-from beamparticle.lattice.model import cell_dofs
+from beamparticle.lattice.model import cell_dofs, extra_dofs
 
-__all__ = ["FreeParts", "extra_dofs", "NEAR_MECHANISM_TOLERANCES"]
+__all__ = ["FreeParts", "NEAR_MECHANISM_TOLERANCES"]
 
 logger = logging.getLogger(__name__)
 
@@ -39,12 +39,6 @@ logger = logging.getLogger(__name__)
 #: the backends flags pivots below 1e-13 of the largest, i.e. directions held to about
 #: sqrt(1e-13) ~ 3e-7 of the strongest constraint's length scale)
 NEAR_MECHANISM_TOLERANCES = (1e-7, 1e-6, 1e-5, 1e-4)
-
-
-def extra_dofs(lattice, bodies) -> np.ndarray:
-    """The DOFs of extra rigid bodies `bodies` (indices), three each after the cells'."""
-    bodies = np.asarray(bodies, dtype=np.int64)
-    return (lattice.n_dofs + 3 * bodies[:, None] + np.arange(3)).ravel()
 
 
 class FreeParts:

@@ -17,7 +17,7 @@ from beamparticle.lattice import beam
 from beamparticle.lattice.kinematics import rigid_motion
 from beamparticle.progress import NullProgress, Progress
 
-__all__ = ["Lattice", "build_lattice", "dof", "cell_dofs", "DOF_PER_CELL"]
+__all__ = ["Lattice", "build_lattice", "dof", "cell_dofs", "extra_dofs", "DOF_PER_CELL"]
 
 DOF_PER_CELL = 3
 COMPONENTS = {"ux": 0, "uy": 1, "theta": 2}
@@ -32,6 +32,13 @@ def cell_dofs(cells) -> np.ndarray:
     """Return the global DOFs ``ux, uy, theta`` of each of `cells`, cell after cell."""
     cells = np.asarray(cells, dtype=np.int64).reshape(-1)
     return (DOF_PER_CELL * cells[:, None] + np.arange(DOF_PER_CELL)).ravel()
+
+
+def extra_dofs(lattice, bodies) -> np.ndarray:
+    """Return the DOFs ``ux, uy, theta`` of extra rigid bodies `bodies` (indices: the
+    plates of a test), three each after the cells' ``3 n``, body after body."""
+    bodies = np.asarray(bodies, dtype=np.int64).reshape(-1)
+    return (lattice.n_dofs + DOF_PER_CELL * bodies[:, None] + np.arange(DOF_PER_CELL)).ravel()
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ from beamparticle.lattice.backends import Backend, SingularMatrixError
 from beamparticle.lattice.contact import OPEN, SLIP, STICK
 from beamparticle.lattice.equilibrium import EquilibriumSystem
 from beamparticle.lattice.mechanisms import NoLoadPathError
+from beamparticle.lattice.model import extra_dofs
 from beamparticle.lattice.springs import SpringForces, SpringNetwork
 from beamparticle.lattice.stages import Stage
 
@@ -313,10 +314,8 @@ class StageSystem:
         body = self.stage.load_body
         if body is None:
             return "nothing carries the load pattern to it"
-        first = self.network.lattice.n_dofs + 3 * body
         c = self.network.contacts
-        on_plate = np.any((c.dofs >= first) & (c.dofs < first + 3), axis=1)
-        if not np.any(on_plate & (c.status != OPEN)):
+        if not np.any(c.status[c.touching(extra_dofs(self.network.lattice, [body]))] != OPEN):
             return (
                 "the loading plate has let go of the specimen (an avalanche of breaks sprang "
                 "the beam away from it), and the load cannot hold the opening any more"
