@@ -41,6 +41,7 @@ from beamparticle.continuum.bending_setup import (
     resting_dofmap,
     support_reactions,
     supports_dofmap,
+    weakened_centre,
 )
 from beamparticle.continuum.equilibrium import (
     ContinuumSolverOptions,
@@ -112,6 +113,7 @@ def run_shrinkage(
     creep_coefficient: float = 0.0,
     options: ContinuumSolverOptions | None = None,
     stats: ContinuumStatistics | None = None,
+    state: MaterialState | None = None,
     task=None,
 ) -> tuple[Equilibrium, StageProblem, StageRecord]:
     """Ramp the shrinkage eigenstrain up on the beam at rest; return the end state.
@@ -122,7 +124,8 @@ def run_shrinkage(
     divided by ``1 + phi`` (:class:`~.problem.StageProblem`), so the stresses and the
     damage are those of the eigenstrain divided by ``1 + phi`` while the displacements
     keep the free shrinkage whole; the stage's record counts the elastic part of the
-    work (the creep's is not stored).
+    work (the creep's is not stored). `state` is the history the stage starts from
+    (default: undamaged).
     """
     regularisation = regularisation or LocalSoftening()
     options = options or ContinuumSolverOptions()
@@ -141,7 +144,8 @@ def run_shrinkage(
         max_damage=max_damage,
         creep_coefficient=creep_coefficient,
     )
-    state = MaterialState.virgin(discretisation.weights.shape, law)
+    if state is None:
+        state = MaterialState.virgin(discretisation.weights.shape, law)
     return _ramp("shrinkage", stage, state, increments, options=options, stats=stats, task=task)
 
 
@@ -226,6 +230,7 @@ def run_continuum_bending(
     loading: ContinuumBendingLoading | None = None,
     creep_coefficient: float = 0.0,
     density: float = 0.0,
+    centre_damage: float = 0.0,
     max_damage: float = 0.999999,
     options: ContinuumSolverOptions | None = None,
     progress=None,
@@ -256,6 +261,9 @@ def run_continuum_bending(
     density : float
         Density of the beam (kg/m^3) for its weight on the supports (0: weightless, no
         resting stage).
+    centre_damage : float
+        Initial damage of the centre column of an unnotched beam
+        (:func:`~.bending_setup.weakened_centre`; 0: none).
     max_damage : float
         Upper bound of the damage.
     options : ContinuumSolverOptions, optional
@@ -276,7 +284,7 @@ def run_continuum_bending(
     active = all_elements if cut_later else ~setup.notch
     records = []
     base = np.zeros(discretisation.n_dofs)
-    state = MaterialState.virgin(discretisation.weights.shape, law)
+    state = weakened_centre(setup, law, centre_damage)
     eigenstrain = 0.0
     creep_strain = 0.0
     shrinkage_state = None
@@ -295,6 +303,7 @@ def run_continuum_bending(
             creep_coefficient=creep_coefficient,
             options=options,
             stats=stats,
+            state=state,
             task=task,
         )
         task.close()

@@ -13,7 +13,7 @@ the supports carry. The run is in :mod:`.bending`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -37,6 +37,7 @@ __all__ = [
     "ordered_stage",
     "bending_stage",
     "first_damage_force",
+    "weakened_centre",
 ]
 
 
@@ -272,3 +273,25 @@ def first_damage_force(stage: StageProblem, state: MaterialState, unit=None) -> 
     unit_strain = stage.discretisation.strain(stage.dofmap.expand(unit))
     largest = equivalent_strain(unit_strain, stage.law.poisson_ratio)[stage.active].max()
     return stage.law.damage_threshold / largest
+
+
+def weakened_centre(setup: ContinuumBendingSetup, law: MazarsLaw, damage: float) -> MaterialState:
+    """Return the starting history: undamaged, but for the centre column of an unnotched beam.
+
+    An unnotched beam of uniform material on a symmetric mesh damages over a wide zone
+    at the bottom before its peak; where that diffuse damage must localise into one
+    crack band, the equilibrium path bifurcates, the tangent is singular in the modes
+    that localise elsewhere and Newton fails (at 2 mm elements, on the reference
+    beam). Starting the centre column (one element wide, at mid-span) at `damage`
+    (its stiffness ``(1 - damage)`` times the rest's) is the imperfection that places
+    the crack there, as a notch does; a notched beam starts undamaged.
+    """
+    state = MaterialState.virgin(setup.discretisation.weights.shape, law)
+    if not damage > 0 or setup.specimen_mesh.specimen.has_notch:
+        return state
+    left, right = setup.specimen_mesh.centre_column
+    x = setup.discretisation.corners.mean(axis=1)[:, 0]
+    column = (x > left) & (x < right)
+    initial = state.damage.copy()
+    initial[column] = damage
+    return replace(state, damage=initial)

@@ -27,6 +27,7 @@ from beamparticle.sections import Section
 __all__ = [
     "MazarsConfig",
     "ContinuumMeshConfig",
+    "ContinuumBendingMeshConfig",
     "ContinuumSolverConfig",
     "UniaxialLoadingConfig",
     "ContinuumBendingLoadingConfig",
@@ -92,6 +93,19 @@ class ContinuumMeshConfig(Section):
             refined_width=refined_width if self.refined_width is None else self.refined_width,
             grading=self.grading,
         )
+
+
+class ContinuumBendingMeshConfig(ContinuumMeshConfig):
+    """The mesh of a bending beam, and the imperfection that places its crack."""
+
+    centre_damage: float = Field(
+        0.01,
+        ge=0,
+        lt=0.5,
+        description="initial damage of the centre column of an unnotched beam (-), where "
+        "its crack localises; 0: none (the diffuse damage of the symmetric beam then "
+        "bifurcates near its peak and Newton fails there)",
+    )
 
 
 class ContinuumSolverConfig(Section):

@@ -33,6 +33,7 @@ from beamparticle.continuum.bending import ContinuumBendingLoading, run_continuu
 from beamparticle.continuum.bending_setup import continuum_bending_setup
 from beamparticle.continuum.config import (
     ContinuumBendingLoadingConfig,
+    ContinuumBendingMeshConfig,
     ContinuumMeshConfig,
     ContinuumSolverConfig,
     MazarsConfig,
@@ -190,7 +191,7 @@ class BendingStudyConfig(StudyConfig):
     bending: BendingConfig = Field(default_factory=BendingConfig)
     shrinkage: ShrinkageConfig = Field(default_factory=ShrinkageConfig)
     drying: DryingConfig | None = None
-    mesh: ContinuumMeshConfig = Field(default_factory=ContinuumMeshConfig)
+    mesh: ContinuumBendingMeshConfig = Field(default_factory=ContinuumBendingMeshConfig)
     solver: ContinuumSolverConfig = Field(default_factory=ContinuumSolverConfig)
     loading: ContinuumBendingLoadingConfig = Field(default_factory=ContinuumBendingLoadingConfig)
 
@@ -296,6 +297,7 @@ def run_mazars_bending(
         ),
         creep_coefficient=config.shrinkage.creep_coefficient,
         density=config.material.density,
+        centre_damage=config.mesh.centre_damage,
         max_damage=config.solver.max_damage,
         options=_solver_options(config, setup),
         progress=progress,

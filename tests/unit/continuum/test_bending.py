@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from beamparticle.continuum.bending import ContinuumBendingLoading, run_continuum_bending
-from beamparticle.continuum.bending_setup import continuum_bending_setup
+from beamparticle.continuum.bending_setup import continuum_bending_setup, weakened_centre
 from beamparticle.continuum.mazars import MazarsLaw
 from beamparticle.continuum.mesh import MeshSizes
 from beamparticle.geometry.specimen import BendingLayout, Specimen
@@ -46,3 +46,36 @@ def test_post_peak_force_fraction_stops_the_test(setup):
     assert result.stop_reason is StopReason.FORCE_FRACTION
     assert result.force[-1] <= 0.8 * result.peak_force
     assert f"of its peak {result.peak_force:.4g} N" in result.stop_detail
+
+
+def test_the_imperfection_weakens_one_column_at_mid_span_of_an_unnotched_beam():
+    specimen = Specimen(notch_depth=0.0)
+    unnotched = continuum_bending_setup(specimen, BendingLayout(), COARSE)
+    state = weakened_centre(unnotched, LAW, 0.01)
+    x = unnotched.discretisation.corners.mean(axis=1)[:, 0]
+    weakened = np.unique(np.nonzero(state.damage)[0])
+    np.testing.assert_allclose(state.damage[weakened], 0.01)
+    # one column, full depth, centred on mid-span
+    np.testing.assert_allclose(x[weakened], specimen.length / 2, atol=1e-12)
+    heights = unnotched.discretisation.corners.mean(axis=1)[weakened, 1]
+    assert len(weakened) == round(specimen.height / COARSE.element_size)
+    assert (
+        heights.min() < COARSE.element_size < specimen.height - COARSE.element_size < heights.max()
+    )
+    assert not weakened_centre(unnotched, LAW, 0.0).damage.any()
+
+
+def test_a_notched_beam_starts_undamaged(setup):
+    assert not weakened_centre(setup, LAW, 0.01).damage.any()
+
+
+def test_the_weakened_column_softens_the_beam_only_slightly():
+    unnotched = continuum_bending_setup(Specimen(notch_depth=0.0), BendingLayout(), COARSE)
+    loading = ContinuumBendingLoading(control="displacement", max_steps=1, step_fraction=0.1)
+
+    def stiffness(damage):
+        result = run_continuum_bending(unnotched, LAW, loading=loading, centre_damage=damage)
+        return result.force[-1] / result.displacement[-1]
+
+    ratio = stiffness(0.01) / stiffness(0.0)
+    assert 0.995 < ratio < 1.0  # a 1 cm column of the 0.8 m span, 1 % softer
