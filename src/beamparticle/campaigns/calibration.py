@@ -1,9 +1,10 @@
 """Calibration of the models of a campaign on one case (``[calibration]``).
 
-For each model of ``[calibration.models]`` the keys adjusted for the targets (and the
-keys scaled with them, whose ratios are kept) are multiplied by factors found by
+For each model of ``[calibration.models]`` the keys adjusted for its targets (all the
+targets of ``[calibration.targets]`` or some of them; and the keys scaled with them,
+whose ratios are kept) are multiplied by factors found by
 :class:`~beamparticle.campaigns.secant.SecantSearch` until the mean over the model's
-realizations of the calibration case meets every target within the tolerance. Every
+realizations of the calibration case meets each of its targets within the tolerance. Every
 evaluation runs the same seeds (common random numbers: the search sees the parameters'
 effect, not the meshes' scatter) into ``calibration/<model>/eval-<k>/``, and is one
 block of rows of ``calibration.csv``. The models are calibrated side by side, their
@@ -154,7 +155,7 @@ def _calibrate_model(
 ) -> ModelCalibration:
     """Run the search of one model to its end (batch after batch), unless `stop` is set."""
     section = campaign.file.calibration
-    targets = tuple(section.targets)
+    targets = tuple(t for t in section.targets if t in section.models[model])
     target_values = tuple(section.targets[t] for t in targets)
     adjustments = tuple(section.models[model][t] for t in targets)
     search = SecantSearch(target_values, section.tolerance, campaign.calibration_steps)

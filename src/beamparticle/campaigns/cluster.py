@@ -6,6 +6,13 @@ worker processes (one per core by default; dask starts them with one BLAS thread
 a ``dask scheduler`` and ``dask worker`` processes started by the user, on one
 machine or many). Each task limits BLAS to one thread itself as well, so workers
 started elsewhere behave the same.
+
+The local workers start without dask's ``MALLOC_TRIM_THRESHOLD_=65536``. Set, it fixes
+glibc's mmap threshold at 128 KiB, so that every array above it is mapped and unmapped
+again, its pages faulted in afresh each time: a realization of the reference study
+then spent 35-42 % of its time in the kernel (against 10 % run alone). Workers started
+by the user (``dask worker``) get it from their nanny, unless started with
+``--no-nanny`` (docs/campaigns.md).
 """
 
 from __future__ import annotations
@@ -56,13 +63,18 @@ def campaign_client(
         finally:
             client.close()
         return
-    cluster = LocalCluster(
-        n_workers=workers or default_workers(),
-        threads_per_worker=1,
-        processes=processes,
-        dashboard_address=None,
-        silence_logs=logging.ERROR,
-    )
+    import dask
+
+    environ = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}) or {})
+    environ.pop("MALLOC_TRIM_THRESHOLD_", None)
+    with dask.config.set({"distributed.nanny.pre-spawn-environ": environ}):
+        cluster = LocalCluster(
+            n_workers=workers or default_workers(),
+            threads_per_worker=1,
+            processes=processes,
+            dashboard_address=None,
+            silence_logs=logging.ERROR,
+        )
     client = Client(cluster)
     try:
         yield client

@@ -93,9 +93,11 @@ class CalibrationSection(Section):
     """Calibration of models on one case: targets met by scaling study keys.
 
     ``targets`` maps a quantity name (``peak_force``, ``displacement_at_peak``, ...) to
-    its value in SI units; ``models`` maps a model to the key adjusted for each target
-    (as many keys as targets). The mean over the realizations must meet every target
-    within ``tolerance`` (relative).
+    its value in SI units; ``models`` maps a model to the key adjusted for each of the
+    targets it is calibrated on: all of them, or some (the Mazars model meets the peak
+    force by its threshold; its displacement at the peak is then a result). The mean
+    over the realizations must meet each of a model's targets within ``tolerance``
+    (relative).
     """
 
     case: str
@@ -111,10 +113,11 @@ class CalibrationSection(Section):
             if not value > 0:
                 raise invalid(f"targets.{name}", "a positive value", value)
         for model, adjustments in self.models.items():
-            if set(adjustments) != set(self.targets):
+            unknown = sorted(set(adjustments) - set(self.targets))
+            if unknown or not adjustments:
                 raise invalid(
                     f"models.{model}",
-                    f"one adjusted key for each target ({', '.join(self.targets)})",
+                    f"an adjusted key for one or more of the targets ({', '.join(self.targets)})",
                     sorted(adjustments),
                 )
             keys = [k for a in adjustments.values() for k in (a.key, *a.scaled_with)]

@@ -80,6 +80,13 @@ case = "{case}"
         (
             GOOD
             + CALIBRATION.format(case="plain", target="peak_force", key="failure.critical_strain")
+            + 'displacement_at_peak = { key = "material.young_modulus" }\n',
+            "calibration.models.lattice: expected an adjusted key for one or more of the "
+            "targets (peak_force)",
+        ),
+        (
+            GOOD
+            + CALIBRATION.format(case="plain", target="peak_force", key="failure.critical_strain")
             + "[cases.notched.failure]\ncritical_strain = 1e-4\n",
             "cases.notched.failure.critical_strain: adjusted by the calibration",
         ),

@@ -94,6 +94,36 @@ def test_calibration_recovers_the_strain_and_modulus_of_its_target(tmp_path, thr
     )
 
 
+def test_a_model_calibrated_on_some_targets_meets_them_and_reports_the_rest(
+    tmp_path, thread_client
+):
+    """The Mazars model's way: the threshold for the peak force, the displacement a result."""
+    truth = lattice_campaign(2, f"[cases.truth.failure]\ncritical_strain = {TRUE_STRAIN}\n")
+    truth += f"critical_rotation = {TRUE_STRAIN * 2e-3 / 1.2e-4}\n"
+    row = run_campaign(
+        load_campaign(write_campaign(tmp_path / "truth", truth)),
+        tmp_path / "t",
+        client=thread_client,
+    ).statistics.get("truth", "lattice")
+    targets = {
+        "peak_force": row.estimate("peak_force").mean,
+        "displacement_at_peak": 2.0 * row.estimate("displacement_at_peak").mean,
+    }
+    text = CALIBRATED.format(case="plain", **targets).replace(
+        'displacement_at_peak = { key = "material.young_modulus" }\n', ""
+    )
+    path = write_campaign(tmp_path / "calibrated", text)
+    outcome = run_campaign(load_campaign(path), tmp_path / "c", client=thread_client)
+    (calibration,) = outcome.calibrations
+    assert calibration.targets == ("peak_force",)
+    assert calibration.converged  # the unreachable displacement is not its target
+    assert calibration.updates["failure.critical_strain"] == pytest.approx(TRUE_STRAIN, rel=0.01)
+    assert "material.young_modulus" not in calibration.updates
+    table = read_csv(tmp_path / "c" / "calibration.csv")
+    assert set(table["target"]) == {"peak_force"}
+    assert len(table["evaluation"]) == len(calibration.evaluations)
+
+
 def test_failed_realizations_are_reported_and_the_rest_aggregated(tmp_path, thread_client):
     # 1 cm plates on 5 mm cells: some meshes leave a plate on fewer than two cells
     text = lattice_campaign(4, "[cases.narrow.bending]\nplate_width = 0.01\n[cases.wide]\n")

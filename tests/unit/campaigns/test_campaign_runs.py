@@ -154,3 +154,20 @@ def test_external_scheduler_and_worker_give_the_same_bits(campaign_file, referen
                 except subprocess.TimeoutExpired:
                     process.kill()
     assert outputs(out) == outputs(reference)
+
+
+def test_local_workers_start_without_dask_s_malloc_trim_threshold():
+    """Set, it maps and unmaps every array above 128 KiB: a third of the time in the kernel."""
+    import dask
+    import distributed  # noqa: F401  (its defaults enter dask's configuration on import)
+
+    from beamparticle.campaigns.cluster import campaign_client
+
+    before = dict(dask.config.get("distributed.nanny.pre-spawn-environ", default={}))
+    with campaign_client(workers=1) as client:
+        environ = client.run(lambda: dict(os.environ))
+    (worker_environ,) = environ.values()
+    assert "MALLOC_TRIM_THRESHOLD_" not in worker_environ
+    assert worker_environ["OPENBLAS_NUM_THREADS"] == "1"  # the rest of dask's is kept
+    # and dask's setting is as it was for what comes after
+    assert dask.config.get("distributed.nanny.pre-spawn-environ", default={}) == before
