@@ -130,7 +130,10 @@ class LatticeConfig(Section):
 
 
 class FailureConfig(Section):
-    """Beam failure criterion ``(<eps>+/eps_cr)^p + (|dtheta|/theta_cr)^q >= 1``."""
+    """Beam failure criterion ``(<eps>+/eps_cr)^p + (|dtheta|/theta_cr)^q >= 1``, and
+    what a beam at it does: break at once (``law = "brittle"``, the default) or lose its
+    stiffness in ``teeth`` steps dissipating ``fracture_energy`` per unit facet area
+    (``"sawtooth"``, :mod:`beamparticle.lattice.softening`)."""
 
     critical_strain: float = Field(1.2e-4, gt=0, lt=1, description="eps_cr, tensile strain")
     critical_rotation: float = Field(2e-3, gt=0, lt=1, description="theta_cr (rad)")
@@ -139,6 +142,21 @@ class FailureConfig(Section):
     threshold_weibull_modulus: float | None = Field(
         None, gt=0, description="Weibull modulus of random threshold factors (off if None)"
     )
+    law: Literal["brittle", "sawtooth"] = Field(
+        "brittle", description="brittle: a beam breaks at once; sawtooth: it softens"
+    )
+    fracture_energy: float | None = Field(
+        None, gt=0, le=1e5, description="G_F (N/m) of the sawtooth law"
+    )
+    teeth: int = Field(10, ge=2, le=1000, description="stiffness reductions per beam (sawtooth)")
+
+    @model_validator(mode="after")
+    def _sawtooth_needs_energy(self) -> FailureConfig:
+        if self.law == "sawtooth" and self.fracture_energy is None:
+            raise invalid("fracture_energy", 'a value (N/m) with law = "sawtooth"', None)
+        if self.law == "brittle" and self.fracture_energy is not None:
+            raise invalid("law", '"sawtooth" when fracture_energy is set', self.law)
+        return self
 
 
 class ContactConfig(Section):

@@ -82,6 +82,21 @@ STUDY_FILES = [
     ),
     ("exponent", BENDING + "\n", None),  # placeholder replaced below
     (
+        "sawtooth-without-energy",
+        with_section(BENDING, "failure", 'law = "sawtooth"'),
+        "failure.fracture_energy",
+    ),
+    (
+        "one-tooth",
+        with_section(BENDING, "failure", 'law = "sawtooth"\nfracture_energy = 100.0\nteeth = 1'),
+        "failure.teeth",
+    ),
+    (
+        "energy-of-brittle-beams",
+        with_section(BENDING, "failure", "fracture_energy = 100.0"),
+        "failure.law",
+    ),
+    (
         "friction",
         BENDING.replace("friction_coefficient = 0.3   # typical", "friction_coefficient = -0.3"),
         "contact.friction_coefficient",
@@ -271,6 +286,16 @@ def test_a_problem_beyond_the_limits_can_be_allowed_deliberately(tmp_path):
     result = beamparticle("run", study, "--out", out, "--max-cells", "1000")
     assert_clean_failure(result, "more than the limit of 1e+03", out)
     assert "--max-cells" in result.stderr
+
+
+def test_a_fracture_energy_below_the_beams_elastic_energy_is_refused(tmp_path):
+    # known once the lattice is built: the longest beam stores more at its threshold
+    study = tmp_path / "tough.toml"
+    study.write_text(with_section(BENDING, "failure", 'law = "sawtooth"\nfracture_energy = 1e-6'))
+    out = tmp_path / "a" / "run"
+    result = beamparticle("run", study, "--quick", "--out", out)
+    assert_clean_failure(result, "failure.fracture_energy: a beam", out, progress_lines=True)
+    assert str(study) in result.stderr
 
 
 def test_errors_found_during_a_run_name_the_file_and_create_nothing(tmp_path):

@@ -2,12 +2,14 @@
 
 import numpy as np
 import pytest
+import scipy.sparse as sp
 
 from beamparticle.lattice.assembly import beam_response, stiffness_matrix
 from beamparticle.lattice.backends import SingularMatrixError, available_backends
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver
+from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.statics import Constraints, solve_static
 from tests.fracture_helpers import small_lattice, tension_dofs, tension_stage
 
@@ -101,3 +103,85 @@ def test_released_energy_equals_beam_energy_plus_relaxation():
     released = result.released_energy[first + 1] - result.released_energy[first]
     assert released == pytest.approx(beam_energy + relaxation, rel=1e-8)
     assert relaxation > 0.01 * beam_energy  # the redistribution is not negligible
+
+
+def brute_force_sawtooth(lattice, end, teeth):
+    """The saw-tooth law by refactorising and solving from scratch at every event.
+
+    Beam ``b`` at tooth ``k`` has the stiffness ``r_k k_0`` and the thresholds ``x_k``
+    times the intact beam's; at ``P = 1`` it drops a tooth, or breaks at the last.
+    Returns the events ``(lam, force, beam, kind)``.
+    """
+    prescribed, rate, force_weights, _ = tension_dofs(lattice)
+    x, r = teeth.threshold_ratio, teeth.stiffness_ratio
+    beams = np.arange(lattice.n_beams)
+    tooth = np.zeros(lattice.n_beams, dtype=int)
+    intact = np.ones(lattice.n_beams, dtype=bool)
+    operator = lattice.mode_operator
+    lam, events = 0.0, []
+    while True:
+        ratio = np.where(intact, r[beams, np.minimum(tooth, teeth.count - 1)], 0.0)
+        weights = (lattice.mode_stiffness * ratio[:, None]).ravel()
+        K = (operator.T @ sp.diags(weights) @ operator).tocsc()
+        try:
+            unit = solve_static(K, np.zeros(lattice.n_dofs), Constraints(prescribed, rate))
+        except SingularMatrixError:
+            return events
+        response = beam_response(lattice, unit.displacement)
+        growth = x[beams, np.minimum(tooth, teeth.count - 1)]
+        a = (np.maximum(response.strain, 0) / (EPS_CR * growth)) ** 2
+        b = np.abs(response.rotation) / (THETA_CR * growth)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            root = np.where(
+                a > 0, (-b + np.sqrt(b * b + 4 * a)) / (2 * a), np.where(b > 0, 1 / b, np.inf)
+            )
+        index = a * lam**2 + b * lam
+        index[~intact] = -1
+        root[~intact] = np.inf
+        if index.max() >= 1:
+            beam = int(np.argmax(index))
+        else:
+            beam = int(np.argmin(root))
+            if root[beam] > end:
+                return events
+            lam = root[beam]
+        force = lam * float(force_weights[prescribed] @ unit.reaction[prescribed])
+        last = tooth[beam] == teeth.count - 1
+        events.append((lam, force, beam, "break" if last else "soften"))
+        if last:
+            intact[beam] = False
+        else:
+            tooth[beam] += 1
+
+
+@pytest.mark.parametrize("backend", available_backends())
+def test_sawtooth_solver_matches_brute_force(backend):
+    lattice = small_lattice(length=0.016, height=0.008, cell_size=0.001, seed=2)
+    end = 2e-5
+    law = ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12)
+    softening = SawtoothSoftening(5.0, teeth=4)
+    teeth = softening.teeth_of(lattice.beam_modulus, lattice.beam_length, EPS_CR)
+    solver = FractureSolver(
+        lattice,
+        FailureCriterion(EPS_CR, THETA_CR),
+        law,
+        softening=softening,
+        options=FractureOptions(backend=backend),
+    )
+    result = solver.run([tension_stage(lattice, end)])
+    reference = brute_force_sawtooth(lattice, end, teeth)
+    events = np.isin(result.kind, ["break", "soften"])
+    kinds = [e[3] for e in reference]
+    assert kinds.count("soften") > 30 and kinds.count("break") > 5, "a long sequence of both"
+    n = min(len(reference), int(events.sum()))
+    assert n >= len(reference) - 1
+    np.testing.assert_array_equal(result.beam[events][:n], [e[2] for e in reference[:n]])
+    np.testing.assert_array_equal(result.kind[events][:n], kinds[:n])
+    np.testing.assert_allclose(result.load[events][:n], [e[0] for e in reference[:n]], rtol=1e-9)
+    np.testing.assert_allclose(
+        result.force[events][:n],
+        [e[1] for e in reference[:n]],
+        rtol=1e-8,
+        atol=1e-8 * max(abs(e[1]) for e in reference),
+    )
+    assert result.energy_balance_error < 1e-9

@@ -68,6 +68,7 @@ from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureResult, FractureSolver, Stage
 from beamparticle.lattice.model import Lattice, cell_dofs, dof
 from beamparticle.lattice.plates import RigidPlate, hinge_stiffness, place_plate, plate_contacts
+from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import Foundation
 from beamparticle.stopping import StopReason
 
@@ -400,6 +401,7 @@ def run_lattice_bending(
     support_friction: float = 0.0,
     density: float = 0.0,
     plates: str = "hinged",
+    softening: SawtoothSoftening | None = None,
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
@@ -412,7 +414,8 @@ def run_lattice_bending(
     `creep_coefficient` (phi >= 0) relaxes the shrinkage stresses (effective modulus);
     `support_friction` is the Coulomb coefficient of the left support (0: none);
     `density` (kg/m^3) the beam's, for its weight on the supports (0: weightless);
-    `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`).
+    `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`); `softening` the
+    saw-tooth law of the beams (None: brittle).
     """
     setup = lattice_bending_setup(
         lattice,
@@ -430,6 +433,7 @@ def run_lattice_bending(
         beam_eigenstrain=beam_eigenstrain,
         body_force=setup.body_force(),
         foundation=setup.hinges(),
+        softening=softening,
         options=options,
         progress=progress,
         observer=observer,

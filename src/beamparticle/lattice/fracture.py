@@ -42,10 +42,12 @@ from threadpoolctl import threadpool_limits
 
 from beamparticle.lattice.active_set import ContactChanges, contact_changes
 from beamparticle.lattice.backends import Backend, SingularMatrixError, get_backend
+from beamparticle.lattice.beam import ROTATION_PER_ANTISYMMETRIC_MODE
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.free_parts import FreeParts
 from beamparticle.lattice.model import cell_dofs, extra_dofs
+from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import SpringNetwork
 from beamparticle.lattice.stage_system import StageSystem, State
 from beamparticle.lattice.stages import (
@@ -135,6 +137,10 @@ class FractureSolver:
         switch leaves the body touching at one point or none, the hinge's rest angle
         moves to the body's turn then, so that a plate letting go of the specimen keeps
         its turn.
+    softening : SawtoothSoftening, optional
+        Saw-tooth softening of the beams (:mod:`beamparticle.lattice.softening`): a beam
+        reaching its threshold loses stiffness by one tooth (a ``soften`` event) and is
+        removed at its last; None (the default) breaks beams at once (brittle).
     options : FractureOptions, optional
         Numerical settings (backend, limits, resynchronisation).
     progress : Progress, optional
@@ -156,6 +162,7 @@ class FractureSolver:
         initially_broken=None,
         body_force=None,
         foundation=None,
+        softening: SawtoothSoftening | None = None,
         options: FractureOptions | None = None,
         progress: Progress | None = None,
         observer=None,
@@ -182,6 +189,15 @@ class FractureSolver:
         self.body_factor = 0.0
         self.work_external = self.work_eigen = self.released = self.friction = 0.0
         self.contact_released = 0.0  # the part of `released` given up at contact switches
+        self.softening_released = 0.0  # the part of `released` given up at soften events
+        self.softening = softening
+        self._teeth = None
+        self._tooth = np.zeros(lattice.n_beams, dtype=np.int64)  # each beam's tooth
+        if softening is not None:
+            self._teeth = softening.teeth_of(
+                lattice.beam_modulus, lattice.beam_length, criterion.critical_strain
+            )
+        self._pending_kind = "break"
         self.creep = 0.0
         self.broken_order: list[int] = []
         self.broken_stage: list[str] = []
@@ -252,7 +268,7 @@ class FractureSolver:
     def _start_stage(self, stage: Stage) -> State:
         """Relax, cut, connect and factorise for `stage`; return its first solution."""
         network = self.network
-        self._criterion = self.criterion.scaled(stage.threshold_factor)
+        self._criterion = self._at_teeth(self.criterion.scaled(stage.threshold_factor))
         if stage.relax is not None and stage.relax != 1.0:
             before = network.stored_energy(network.forces(self.u, self.eta))
             network.relax(self.u, self.eta, stage.relax)
@@ -412,12 +428,13 @@ class FractureSolver:
                     # with it (one solve of two columns, not a solve and a completion)
                     first = self._pending_release is None and state.complete
                     if self._pending_release is not None:
-                        self.released += self._pending_release - energy
+                        self._add_cascade_release(self._pending_release - energy)
                     self._pending_release = energy
-                    self._record_break(state, lam, critical, energy)
-                    state = self._guarded(
-                        state, lam, partial(self._break, critical), complete=first
-                    )
+                    softens = self._softens(critical)
+                    self._pending_kind = "soften" if softens else "break"
+                    self._record_break(state, lam, critical, energy, kind=self._pending_kind)
+                    change = self._soften if softens else self._break
+                    state = self._guarded(state, lam, partial(change, critical), complete=first)
                     task.update(
                         lam,
                         events=len(self.events),
@@ -431,7 +448,7 @@ class FractureSolver:
                     continue
                 if self._pending_release is not None:
                     energy = self.network.stored_energy(state.forces(lam))
-                    self.released += self._pending_release - energy
+                    self._add_cascade_release(self._pending_release - energy)
                     self._pending_release = None
                     self._record("settled", state, lam, energy=energy)
                 self._commit_plastic_slip(state, lam)
@@ -472,7 +489,10 @@ class FractureSolver:
             self.body_factor = system.body_start + lam * system.body_rate
             self._stage_fields[stage.name] = self._stage_end(self.u, self.eta)
             if self._peak_state is not None:
-                self._peak_states[stage.name] = self._state_at(*self._peak_state, self.eta)
+                u, intact, status, *tooth = self._peak_state
+                self._peak_states[stage.name] = self._state_at(
+                    u, intact, status, self.eta, tooth=tooth[0] if tooth else None
+                )
             task.close()
 
     def _switch(
@@ -624,6 +644,40 @@ class FractureSolver:
         self.broken_stage.append(self._stage.name)
         self._system.remove_beam(beam)
 
+    def _add_cascade_release(self, energy: float) -> None:
+        """Count what the last break or soften event of a cascade gave up, by its kind."""
+        self.released += energy
+        if self._pending_kind == "soften":
+            self.softening_released += energy
+
+    def _softens(self, beam: int) -> bool:
+        """Whether `beam`, at its threshold, drops a tooth (False: it breaks)."""
+        return self._teeth is not None and self._tooth[beam] < self._teeth.count - 1
+
+    def _soften(self, beam: int) -> None:
+        """Drop `beam` to its next tooth: less stiffness, higher thresholds."""
+        teeth, k = self._teeth, int(self._tooth[beam])
+        self._tooth[beam] = k + 1
+        stiffness = teeth.stiffness_ratio[beam]
+        self._system.soften_beam(beam, float(stiffness[k + 1] / stiffness[k]))
+        growth = teeth.threshold_ratio[beam, k + 1] / teeth.threshold_ratio[beam, k]
+        self._criterion.critical_strain[beam] *= growth
+        self._criterion.critical_rotation[beam] *= growth
+
+    def _at_teeth(self, criterion: FailureCriterion, tooth=None) -> FailureCriterion:
+        """`criterion` with each beam's thresholds at its tooth (`tooth`: default now)."""
+        if self._teeth is None:
+            return criterion
+        tooth = self._tooth if tooth is None else tooth
+        beams = np.arange(self.lattice.n_beams)
+        ratio = self._teeth.threshold_ratio[beams, tooth]
+        return FailureCriterion(
+            np.broadcast_to(criterion.critical_strain, ratio.shape) * ratio,
+            np.broadcast_to(criterion.critical_rotation, ratio.shape) * ratio,
+            criterion.strain_exponent,
+            criterion.rotation_exponent,
+        )
+
     # ------------------------------------------------------------------ contacts
     def _contact_changes(
         self, state: State, lam: float, *, tension_first: bool = False
@@ -739,7 +793,9 @@ class FractureSolver:
             self.friction += float(np.sum((t_a + middle * t_b) * rate)) * span
 
     # ------------------------------------------------------------------ records
-    def _record_break(self, state: State, lam: float, beam: int, energy: float) -> None:
+    def _record_break(
+        self, state: State, lam: float, beam: int, energy: float, *, kind: str = "break"
+    ) -> None:
         """Record the break of `beam`, with the terms of its failure index.
 
         The state is stable when the beam is just at its strength (``P = 1`` to
@@ -755,7 +811,7 @@ class FractureSolver:
         strain, rotation = (part[beam] for part in self.network.beam_measures_of(forces))
         strain_term, rotation_term = self._criterion.terms([strain], [rotation], [beam])
         self._record(
-            "break",
+            kind,
             state,
             lam,
             beam,
@@ -804,6 +860,8 @@ class FractureSolver:
         if stable and event.force > self._peak.force:
             self._peak = Peak(event.force, lam)
             self._peak_state = (u.copy(), self.intact.copy(), self._facet_status())
+            if self._teeth is not None:
+                self._peak_state += (self._tooth.copy(),)
         if self.observer is not None:
             self.observer(event, u, self.intact)
 
@@ -824,15 +882,26 @@ class FractureSolver:
         status[c.ids[facet]] = c.status[facet]
         return status
 
-    def _state_at(self, u, intact, status, eta: float, *, gap=None) -> StageEnd:
-        """A state of the run with the failure index of its intact beams."""
+    def _state_at(self, u, intact, status, eta: float, *, gap=None, tooth=None) -> StageEnd:
+        """A state of the run with the failure index of its intact beams (softened beams
+        at their `tooth`, default their tooth now)."""
         network = self.network
-        stiffness = network.beam_stiffness * np.repeat(intact, 3)
+        criterion = self._criterion
+        if self._teeth is not None:
+            base = self.criterion.scaled(self._stage.threshold_factor)
+            criterion = self._at_teeth(base, self._tooth if tooth is None else tooth)
         reference = eta * network.beam_eigen
         if network.beam_offset is not None:
             reference = reference + network.beam_offset
-        forces = stiffness * (network.beam_operator @ u - reference)
-        index = self._criterion.index(*network.beam_measures_of(forces))
+        if self._teeth is None:
+            stiffness = network.beam_stiffness * np.repeat(intact, 3)
+            forces = stiffness * (network.beam_operator @ u - reference)
+            strain, rotation = network.beam_measures_of(forces)
+        else:  # softened beams: the measures of their deformation (their stiffness varies)
+            deformation = network.beam_operator @ u - reference
+            strain = deformation[0::3] / self.lattice.beam_length
+            rotation = ROTATION_PER_ANTISYMMETRIC_MODE * deformation[2::3]
+        index = criterion.index(strain, rotation)
         index[~intact] = 0.0
         gap = np.full(2 * self.lattice.n_beams, np.nan) if gap is None else gap
         return StageEnd(u.copy(), intact.copy(), index, gap, status)
@@ -864,4 +933,5 @@ class FractureSolver:
             released_fragments=self.free_parts.fragments,
             held_bodies=self.free_parts.held_names,
             contact_released_energy=self.contact_released,
+            softening_released_energy=self.softening_released,
         )

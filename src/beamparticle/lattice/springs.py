@@ -192,6 +192,29 @@ class SpringNetwork:
             ids = self.facet_points.of_beams(beams)
             self.contacts.add(self.facet_points.batch(ids, self.beam_eigenstrain))
 
+    def soften_beams(self, beams, ratio) -> None:
+        """Multiply the stiffness of intact `beams` (all three modes) by `ratio` (one per
+        beam, in (0, 1)): a tooth of saw-tooth softening (:mod:`.softening`)."""
+        beams = np.atleast_1d(np.asarray(beams, dtype=np.int64))
+        ratio = np.broadcast_to(np.asarray(ratio, dtype=float), beams.shape)
+        modes = (3 * beams[:, None] + np.arange(3)).ravel()
+        scale = np.repeat(ratio, 3)
+        self._active_stiffness[modes] *= scale
+        self._compliance[modes] /= scale
+        self._per_force[0][beams] /= ratio
+        self._per_force[1][beams] /= ratio
+        operator = self._force_operator
+        starts = operator.indptr[modes]
+        counts = operator.indptr[modes + 1] - starts
+        entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
+        operator.data[entries] *= np.repeat(scale, counts)
+
+    @property
+    def active_stiffness(self) -> np.ndarray:
+        """(3 m,) the mode stiffnesses as they are now: zero for broken beams, reduced
+        for softened ones (:meth:`soften_beams`)."""
+        return self._active_stiffness
+
     def add_contacts(self, batch: ContactBatch, u: np.ndarray, eta: float, *, status: int) -> None:
         """Create the points of `batch` in `status`, unloaded at `u` and `eta`: their gaps
         zero and their tangential springs unstretched."""

@@ -428,18 +428,32 @@ class StageSystem:
     def remove_beam(self, beam: int) -> None:
         """Break `beam`: a rank-3 downdate; its facet becomes an open contact."""
         network = self.network
-        modes = slice(3 * beam, 3 * beam + 3)
-        rows = _row_range(network.beam_operator, 3 * beam, 3)
-        stiffness, eigen = network.beam_stiffness[modes], network.beam_eigen[modes]
-        etas = np.array([eta for eta, _ in self._column_loads()])
-        reference = eigen[:, None] * etas
-        if network.beam_offset is not None:
-            reference = reference + network.beam_offset[modes, None] * _OFFSETS
-        self._add_residual(rows, lambda q: stiffness[:, None] * (q - reference), -1.0)
+        rows, stiffness = self._take_beam_stiffness(beam, 1.0)
         # a beam of a triangle of intact beams is no bridge: the stiffness stays definite
         definite = network.in_intact_triangle(beam)
         network.remove_beams([beam], contact=True)
         self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
+
+    def soften_beam(self, beam: int, ratio: float) -> None:
+        """Multiply the stiffness of `beam` by `ratio` in (0, 1): a rank-3 downdate by
+        ``(1 - ratio)`` of its stiffness; the stiffness stays definite (the beam holds)."""
+        rows, taken = self._take_beam_stiffness(beam, 1.0 - ratio)
+        self.network.soften_beams([beam], ratio)
+        self._system.modify(self._free_columns(rows, np.sqrt(taken)), -1.0, definite=True)
+
+    def _take_beam_stiffness(self, beam: int, fraction: float):
+        """Record in the residual that `fraction` of the stiffness of `beam` goes; return
+        its rows of the mode operator and the mode stiffnesses taken away."""
+        network = self.network
+        modes = slice(3 * beam, 3 * beam + 3)
+        rows = _row_range(network.beam_operator, 3 * beam, 3)
+        stiffness = fraction * network.active_stiffness[modes]
+        etas = np.array([eta for eta, _ in self._column_loads()])
+        reference = network.beam_eigen[modes, None] * etas
+        if network.beam_offset is not None:
+            reference = reference + network.beam_offset[modes, None] * _OFFSETS
+        self._add_residual(rows, lambda q: stiffness[:, None] * (q - reference), -1.0)
+        return rows, stiffness
 
     def restore_contacts(
         self, points: np.ndarray, status: np.ndarray, sign: np.ndarray, plastic_slip: np.ndarray

@@ -24,7 +24,7 @@ __all__ = [
 ]
 
 #: kinds of recorded events
-EVENT_KINDS = ("start", "break", "settled", "contact", "end", "stop")
+EVENT_KINDS = ("start", "break", "settled", "contact", "end", "stop", "soften")
 
 
 @dataclass(frozen=True)
@@ -242,6 +242,8 @@ class FractureResult:
     held_bodies: tuple[str, ...] = ()
     #: the part of the released energy (J) given up at contact switches outside cascades
     contact_released_energy: float = 0.0
+    #: the part of the released energy (J) given up at the teeth of softening beams
+    softening_released_energy: float = 0.0
 
     @property
     def energy_balance_error(self) -> float:

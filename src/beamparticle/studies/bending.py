@@ -51,6 +51,7 @@ from beamparticle.studies.common import (
     curve_summary,
     lattice_for_study,
     quick_cells,
+    softening_from_config,
     write_fracture_run,
 )
 from beamparticle.studies.shrinkage import quick_drying, study_shrinkage
@@ -149,6 +150,7 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
         support_friction=config.contact.support_friction,
         density=config.material.density,
         plates=config.bending.plates,
+        softening=softening_from_config(config.failure),
         options=FractureOptions(
             backend=config.solver.backend, max_events=config.loading.max_events
         ),

@@ -12,6 +12,7 @@ from beamparticle.lattice.calibration import BeamProperties, CalibrationTable, c
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.model import Lattice, build_lattice
+from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.stages import FractureResult
 from beamparticle.sections import with_updates
 
@@ -23,6 +24,7 @@ __all__ = [
     "QUICK_CELLS",
     "lattice_for_study",
     "criterion_from_config",
+    "softening_from_config",
     "contact_law_from_config",
     "curve_summary",
     "write_fracture_run",
@@ -95,12 +97,35 @@ def criterion_from_config(
     return criterion.with_scatter(n_beams, failure.threshold_weibull_modulus, rng=rng)
 
 
+def softening_from_config(failure: FailureConfig) -> SawtoothSoftening | None:
+    """Return the saw-tooth softening of `failure`, or None for brittle beams."""
+    if failure.law == "brittle":
+        return None
+    return SawtoothSoftening(failure.fracture_energy, failure.teeth)
+
+
 def contact_law_from_config(contact: ContactConfig) -> ContactLaw:
     return ContactLaw(
         contact.friction_coefficient,
         contact.normal_stiffness_factor,
         contact.tangential_stiffness_factor,
     )
+
+
+def _softening_summary(result: FractureResult, rows: np.ndarray) -> dict:
+    """The energy dissipated by each mechanism (J, totals of the run) and the teeth of
+    the stage's `rows`, when beams soften (none for brittle beams)."""
+    soften = result.kind == "soften"
+    if not soften.any():
+        return {}
+    removal = result.released_energy[-1] - result.softening_released_energy
+    return {
+        "n_soften_events": int(np.count_nonzero(soften & rows)),
+        "dissipated_energy_softening_J": result.softening_released_energy,
+        "dissipated_energy_removal_J": removal - result.contact_released_energy,
+        "dissipated_energy_contact_switches_J": result.contact_released_energy,
+        "dissipated_energy_friction_J": float(result.friction_dissipation[-1]),
+    }
 
 
 def curve_summary(result: FractureResult, stage: str) -> dict:
@@ -125,6 +150,7 @@ def curve_summary(result: FractureResult, stage: str) -> dict:
         "n_curve_points": int(np.count_nonzero(rows)),
         "energy_balance_error": result.energy_balance_error,
         "released_energy_at_contact_switches_J": result.contact_released_energy,
+        **_softening_summary(result, every),
         "stop_reason": str(result.stop_reason),
         "stop_detail": result.stop_detail,
         "contact_holds": result.contact_holds,

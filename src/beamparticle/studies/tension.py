@@ -28,6 +28,7 @@ from beamparticle.studies.common import (
     curve_summary,
     lattice_for_study,
     quick_cells,
+    softening_from_config,
     write_fracture_run,
 )
 from beamparticle.studies.sizes import lattice_size
@@ -68,6 +69,7 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
         lattice,
         criterion,
         contact_law_from_config(config.contact),
+        softening=softening_from_config(config.failure),
         options=FractureOptions(
             backend=config.solver.backend, max_events=config.loading.max_events
         ),

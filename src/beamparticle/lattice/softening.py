@@ -1,0 +1,162 @@
+"""Saw-tooth softening of lattice beams: the fracture energy as a parameter.
+
+A brittle beam (the default) breaks at once when its failure index reaches 1. With
+:class:`SawtoothSoftening` a beam instead loses its stiffness in ``teeth`` steps, as
+in sequentially linear analysis (Rots, Belletti and Invernizzi 2008, Eng. Fract. Mech.
+75; the low-rank form of Pari, Swart and Hendriks 2020 is what the event-driven solver's
+factor updates already do): tooth ``k`` (``k = 0 .. n - 1``) has the stiffness
+``r_k k_0`` (all three modes) and the thresholds ``x_k eps_cr`` and ``x_k theta_cr``;
+when the failure index reaches 1 at tooth ``k < n - 1`` the beam drops to tooth
+``k + 1`` (an event, like a break, at a fixed load), and at the last tooth it is
+removed and its facet becomes a contact point as a brittle beam's does.
+
+The teeth lie on a linear softening envelope of the axial stress ``sigma = E_b eps``:
+
+    sigma_env(eps) = f_t (eps_u - eps) / (eps_u - eps_cr),  f_t = E_b eps_cr,
+
+at the strains ``eps_k = eps_cr x_k`` with ``x_k = 1 + k s``, equally spaced up to
+``eps_u = eps_cr (1 + n s)``; the stiffness of tooth ``k`` is the secant to the envelope
+there, ``r_k = sigma_env(eps_k) / (E_b eps_k) = (1 - k / n) / x_k`` (``r_0 = 1``). A beam
+pulled in tension along its axis dissipates, per unit volume,
+
+    g(s) = E_b eps_cr^2 / 2 * sum_k (r_k - r_{k+1}) x_k^2,     r_n = 0,
+
+the areas between successive secants: less than the area under the envelope by the
+ripple of the saw-tooth. The spacing ``s`` of each beam is solved so that
+``g(s) A l = G_F A``: the beam of length ``l`` and section ``A = facet_length x
+thickness`` dissipates ``G_F`` times its facet area whatever the cell size (the lattice
+analogue of a crack band), exactly for any number of teeth; the ripple only sets how far
+below the envelope the teeth dip (:attr:`Teeth.ripple`). This needs
+``G_F >= E_b eps_cr^2 l / 2`` (the elastic energy of the beam at its threshold: a
+beam too long for its fracture energy would snap back on its own), checked.
+
+In bending the thresholds and the stiffnesses follow the same teeth: the energy of a
+beam failing by rotation is not ``G_F A`` (the criterion mixes the modes); the
+specimen tests report the energy dissipated as it is.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from beamparticle.errors import InputError
+
+__all__ = ["SawtoothSoftening", "Teeth"]
+
+
+@dataclass(frozen=True)
+class Teeth:
+    """The teeth of every beam.
+
+    Attributes
+    ----------
+    threshold_ratio : ndarray
+        (m, n) ``x_k``: the thresholds of tooth ``k`` over the intact beam's.
+    stiffness_ratio : ndarray
+        (m, n) ``r_k``: the stiffness of tooth ``k`` over the intact beam's (column 0 is 1).
+    ultimate_strain_ratio : ndarray
+        (m,) ``eps_u / eps_cr`` of each beam's envelope.
+    """
+
+    threshold_ratio: np.ndarray
+    stiffness_ratio: np.ndarray
+    ultimate_strain_ratio: np.ndarray
+
+    @property
+    def count(self) -> int:
+        """The number of teeth ``n`` (the last removes the beam)."""
+        return self.threshold_ratio.shape[1]
+
+    @property
+    def ripple(self) -> np.ndarray:
+        """(m,) the largest dip of the saw-tooth below the envelope, over ``f_t``.
+
+        Just after tooth ``k`` the stress ``r_{k+1} E_b eps_k`` lies below the envelope's
+        ``sigma_env(eps_k) = r_k E_b eps_k`` by ``(r_k - r_{k+1}) x_k`` times ``f_t``.
+        """
+        x, r = self.threshold_ratio, self.stiffness_ratio
+        following = np.concatenate([r[:, 1:], np.zeros((len(r), 1))], axis=1)
+        return np.max((r - following) * x, axis=1)
+
+
+def _dissipation(spacing: np.ndarray, teeth: int) -> np.ndarray:
+    """``sum_k (r_k - r_{k+1}) x_k^2`` for each spacing ``s`` (energy / (E eps_cr^2 / 2))."""
+    k = np.arange(teeth)
+    x = 1.0 + spacing[:, None] * k
+    r = (1.0 - k / teeth) / x
+    following = np.concatenate([r[:, 1:], np.zeros((len(r), 1))], axis=1)
+    return np.sum((r - following) * x * x, axis=1)
+
+
+@dataclass(frozen=True)
+class SawtoothSoftening:
+    """Saw-tooth softening with the fracture energy `fracture_energy` (J/m^2 = N/m).
+
+    Attributes
+    ----------
+    fracture_energy : float
+        ``G_F`` (N/m): the energy a beam dissipates per unit of facet area.
+    teeth : int
+        The number of stiffness reductions per beam, the last removing the beam (at
+        least 2).
+    """
+
+    fracture_energy: float
+    teeth: int = 10
+
+    def __post_init__(self) -> None:
+        if not self.fracture_energy > 0:
+            raise ValueError(f"fracture_energy must be positive, got {self.fracture_energy!r}")
+        if self.teeth < 2:  # one tooth is the brittle beam: no energy to set
+            raise ValueError(f"teeth must be at least 2, got {self.teeth!r}")
+
+    def teeth_of(self, young, length, critical_strain) -> Teeth:
+        """Return the teeth of beams of modulus `young` (Pa), `length` (m) and threshold
+        `critical_strain` (scalars or one per beam).
+
+        Raises :class:`~beamparticle.errors.InputError` (key ``failure.fracture_energy``)
+        naming the longest beam if a beam cannot dissipate
+        ``G_F`` (``G_F < E eps_cr^2 l / 2``).
+
+        >>> teeth = SawtoothSoftening(100.0, teeth=4).teeth_of(30e9, [0.002], 1e-4)
+        >>> teeth.stiffness_ratio.round(3)[0, 0], teeth.count
+        (np.float64(1.0), 4)
+        """
+        young, length, strain = np.broadcast_arrays(
+            np.asarray(young, dtype=float),
+            np.asarray(length, dtype=float),
+            np.asarray(critical_strain, dtype=float),
+        )
+        young, length, strain = (np.ravel(a) for a in (young, length, strain))
+        # g(s) / (E eps_cr^2 / 2) that the beam must dissipate; g(0) = 1: brittle
+        target = 2.0 * self.fracture_energy / (young * strain**2 * length)
+        if np.any(target < 1.0):
+            worst = int(np.argmin(target))
+            raise InputError(
+                f"a beam {length[worst]:g} m long stores {1 / target[worst]:.3g} times "
+                f"{self.fracture_energy:g} N/m at its threshold: it cannot soften; expected "
+                "a larger fracture energy or smaller cells",
+                key="failure.fracture_energy",
+            )
+        n = self.teeth
+        low = np.zeros_like(target)
+        high = np.maximum((target - 1.0) / n, 1e-12)
+        while np.any(short := _dissipation(high, n) < target):
+            high[short] *= 2.0
+        for _ in range(200):  # bisection to round-off
+            middle = 0.5 * (low + high)
+            below = _dissipation(middle, n) < target
+            low = np.where(below, middle, low)
+            high = np.where(below, high, middle)
+            if np.all(high - low <= 1e-15 * high):
+                break
+        spacing = 0.5 * (low + high)
+        k = np.arange(n)
+        x = 1.0 + spacing[:, None] * k
+        return Teeth(
+            threshold_ratio=x,
+            stiffness_ratio=(1.0 - k / n) / x,
+            ultimate_strain_ratio=1.0 + n * spacing,
+        )

@@ -1,0 +1,91 @@
+"""Saw-tooth softening: the teeth, and one beam pulled to failure through its teeth."""
+
+import numpy as np
+import pytest
+
+from beamparticle.errors import InputError
+from beamparticle.lattice.contact import ContactLaw
+from beamparticle.lattice.failure import FailureCriterion
+from beamparticle.lattice.fracture import FractureSolver
+from beamparticle.lattice.model import dof
+from beamparticle.lattice.softening import SawtoothSoftening
+from beamparticle.lattice.springs import Foundation
+from beamparticle.lattice.stages import Stage
+from tests.fracture_helpers import square_grid_lattice
+
+EPS_CR, THETA_CR, G_F = 1.2e-4, 2e-3, 100.0
+
+
+def test_teeth_start_intact_and_step_down_the_envelope():
+    teeth = SawtoothSoftening(G_F, teeth=10).teeth_of(30e9, [0.001, 0.002, 0.004], EPS_CR)
+    x, r = teeth.threshold_ratio, teeth.stiffness_ratio
+    np.testing.assert_array_equal(r[:, 0], 1.0)
+    np.testing.assert_array_equal(x[:, 0], 1.0)
+    assert np.all(np.diff(x, axis=1) > 0) and np.all(np.diff(r, axis=1) < 0)
+    # every tooth on the linear envelope: r_k x_k = sigma / f_t = (x_u - x_k) / (x_u - 1)
+    x_u = teeth.ultimate_strain_ratio[:, None]
+    np.testing.assert_allclose(r * x, (x_u - x) / (x_u - 1.0), rtol=1e-12)
+    # a longer beam has a steeper envelope: the same energy in a larger volume
+    assert teeth.ultimate_strain_ratio[0] > teeth.ultimate_strain_ratio[1]
+    assert teeth.ultimate_strain_ratio[1] > teeth.ultimate_strain_ratio[2]
+    assert np.all((teeth.ripple > 0) & (teeth.ripple < 1))
+
+
+def test_a_beam_too_long_for_its_fracture_energy_is_refused():
+    # E eps^2 l / 2 = 30e9 * 1.44e-8 * 1 / 2 = 216 J/m^2 > 100
+    with pytest.raises(InputError, match="1 m long stores 2.16 times 100 N/m"):
+        SawtoothSoftening(G_F).teeth_of(30e9, [1.0], EPS_CR)
+    with pytest.raises(ValueError, match="teeth must be at least 2"):
+        SawtoothSoftening(G_F, teeth=1)
+
+
+def pulled_beam(teeth: int):
+    """Two square cells, one beam, pulled along its axis well past its failure."""
+    lattice = square_grid_lattice(2, 1, 0.002)
+    assert lattice.n_beams == 1
+    softening = SawtoothSoftening(G_F, teeth=teeth)
+    table = softening.teeth_of(lattice.beam_modulus, lattice.beam_length, EPS_CR)
+    end = 1.2 * table.ultimate_strain_ratio[0] * EPS_CR * float(lattice.beam_length[0])
+    # the far cell free to turn, on a soft rotational spring that holds it once apart
+    prescribed = np.r_[dof([0], "ux"), dof([0, 1], "uy"), dof([0], "theta"), dof([1], "ux")]
+    rate = np.r_[0.0, 0.0, 0.0, 0.0, 1.0]
+    measure = np.zeros(lattice.n_dofs)
+    measure[dof([1], "ux")] = 1.0
+    stage = Stage(
+        "tension", prescribed, rate, end=end, displacement_measure=measure, force_measure=measure
+    )
+    solver = FractureSolver(
+        lattice,
+        FailureCriterion(EPS_CR, THETA_CR),
+        ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12),
+        foundation=Foundation(dof([1], "theta"), 1e-6),
+        softening=softening,
+    )
+    return lattice, table, solver.run([stage])
+
+
+@pytest.mark.parametrize("teeth", [2, 10, 50])
+def test_one_beam_in_tension_follows_its_teeth_and_dissipates_gf_times_its_facet(teeth):
+    lattice, table, result = pulled_beam(teeth)
+    soften, breaks = result.kind == "soften", result.kind == "break"
+    assert soften.sum() == teeth - 1 and breaks.sum() == 1
+    assert not result.intact[0]
+    # each tooth ends where the envelope is: strain x_k eps_cr, force r_k x_k f_t A
+    events = soften | breaks
+    x, r = table.threshold_ratio[0], table.stiffness_ratio[0]
+    np.testing.assert_allclose(result.beam_strain[events], x * EPS_CR, rtol=1e-9)
+    f_t_area = lattice.beam_modulus * EPS_CR * float(lattice.beam_area[0])
+    np.testing.assert_allclose(result.force[events], r * x * f_t_area, rtol=1e-9)
+    # the energy: G_F times the facet area, whatever the number of teeth
+    facet_area = float(lattice.facet_length[0] * lattice.thickness)
+    assert result.released_energy[-1] == pytest.approx(G_F * facet_area, rel=1e-9)
+    assert result.softening_released_energy == pytest.approx(
+        G_F * facet_area
+        - 0.5
+        * r[-1]
+        * (x[-1] * EPS_CR) ** 2
+        * lattice.beam_modulus
+        * float(lattice.beam_area[0] * lattice.beam_length[0]),
+        rel=1e-9,
+    )
+    assert result.energy_balance_error < 1e-9
