@@ -190,6 +190,9 @@ class FractureSolver:
         self.work_external = self.work_eigen = self.released = self.friction = 0.0
         self.contact_released = 0.0  # the part of `released` given up at contact switches
         self.softening_released = 0.0  # the part of `released` given up at soften events
+        # what the softening and breaking beams gave up themselves (the rest of the
+        # released energy is the redistribution at a fixed load: a snap-back's surplus)
+        self.beam_dissipated = 0.0
         self.softening = softening
         self._teeth = None
         self._tooth = np.zeros(lattice.n_beams, dtype=np.int64)  # each beam's tooth
@@ -810,6 +813,14 @@ class FractureSolver:
         forces[modes] = mode_forces
         strain, rotation = (part[beam] for part in self.network.beam_measures_of(forces))
         strain_term, rotation_term = self._criterion.terms([strain], [rotation], [beam])
+        if self._teeth is not None:
+            # what the beam itself gives up: its energy, or the part of it the tooth takes
+            own = 0.5 * float(np.sum(mode_forces**2 / self.network.active_stiffness[modes]))
+            if kind == "soften":
+                ratios = self._teeth.stiffness_ratio[beam]
+                k = int(self._tooth[beam])
+                own *= 1.0 - ratios[k + 1] / ratios[k]
+            self.beam_dissipated += own
         self._record(
             kind,
             state,
@@ -934,4 +945,5 @@ class FractureSolver:
             held_bodies=self.free_parts.held_names,
             contact_released_energy=self.contact_released,
             softening_released_energy=self.softening_released,
+            beam_dissipated_energy=self.beam_dissipated,
         )

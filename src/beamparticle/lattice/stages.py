@@ -244,6 +244,9 @@ class FractureResult:
     contact_released_energy: float = 0.0
     #: the part of the released energy (J) given up at the teeth of softening beams
     softening_released_energy: float = 0.0
+    #: the energy (J) softening and breaking beams gave up themselves (with saw-tooth
+    #: softening; the rest of the released energy is redistribution at fixed loads)
+    beam_dissipated_energy: float = 0.0
 
     @property
     def energy_balance_error(self) -> float:

@@ -207,7 +207,21 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
             "n_notch_cells_removed": int(setup.notch_cells.size),
         }
     )
+    if specimen.has_notch:
+        summary["work_of_fracture_J_per_m2"] = work_of_fracture(result, specimen)
     return summary
+
+
+def work_of_fracture(result, specimen) -> float:
+    """The external work of the test over the ligament area (J/m^2), RILEM's ``G_F``.
+
+    The work of the plate force and of the weight from the start of the bending stage
+    to its end (its stop: a force fraction of the peak, or the displacement limit),
+    over ``(height - notch_depth) thickness``.
+    """
+    work = result.work_external[result.of_stage("bending")]
+    ligament = (specimen.height - specimen.notch_depth) * specimen.thickness
+    return float(work[-1] - work[0]) / ligament
 
 
 #: depth (m) of the skin of a face whose beams' failure index the diagnostics report

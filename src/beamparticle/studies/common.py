@@ -121,6 +121,7 @@ def _softening_summary(result: FractureResult, rows: np.ndarray) -> dict:
     removal = result.released_energy[-1] - result.softening_released_energy
     return {
         "n_soften_events": int(np.count_nonzero(soften & rows)),
+        "dissipated_energy_in_beams_J": result.beam_dissipated_energy,
         "dissipated_energy_softening_J": result.softening_released_energy,
         "dissipated_energy_removal_J": removal - result.contact_released_energy,
         "dissipated_energy_contact_switches_J": result.contact_released_energy,

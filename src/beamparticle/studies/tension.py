@@ -104,6 +104,10 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
             "inertia_factor": properties.inertia_factor,
         }
     )
+    if config.failure.law == "sawtooth":
+        # the energy the beams dissipated over G_F times the section the crack cuts
+        section = config.failure.fracture_energy * area
+        summary["dissipation_over_gf_section"] = result.beam_dissipated_energy / section
     return summary
 
 

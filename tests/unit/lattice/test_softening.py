@@ -79,6 +79,8 @@ def test_one_beam_in_tension_follows_its_teeth_and_dissipates_gf_times_its_facet
     # the energy: G_F times the facet area, whatever the number of teeth
     facet_area = float(lattice.facet_length[0] * lattice.thickness)
     assert result.released_energy[-1] == pytest.approx(G_F * facet_area, rel=1e-9)
+    # alone, the beam gives up all that is released: no redistribution
+    assert result.beam_dissipated_energy == pytest.approx(G_F * facet_area, rel=1e-9)
     assert result.softening_released_energy == pytest.approx(
         G_F * facet_area
         - 0.5
