@@ -121,8 +121,8 @@ class SawtoothSoftening:
         ``G_F`` (``G_F < E eps_cr^2 l / 2``).
 
         >>> teeth = SawtoothSoftening(100.0, teeth=4).teeth_of(30e9, [0.002], 1e-4)
-        >>> teeth.stiffness_ratio.round(3)[0, 0], teeth.count
-        (np.float64(1.0), 4)
+        >>> float(teeth.stiffness_ratio[0, 0]), teeth.count
+        (1.0, 4)
         """
         young, length, strain = np.broadcast_arrays(
             np.asarray(young, dtype=float),
