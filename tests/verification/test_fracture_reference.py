@@ -16,6 +16,28 @@ from tests.fracture_helpers import small_lattice, tension_dofs, tension_stage
 EPS_CR, THETA_CR = 1.2e-4, 2e-3
 
 
+def next_beam(response, critical_strain, critical_rotation, intact, lam, end):
+    """The beam that fails next and the load it fails at, or None before `end`.
+
+    Without eigenstrain a beam's index is P(lam) = (lam <e1>+ / eps_cr)^2 + lam |r1| /
+    theta_cr: the most critical beam if some has P >= 1 at `lam`, else the smallest root
+    of P = 1.
+    """
+    a = (np.maximum(response.strain, 0) / critical_strain) ** 2
+    b = np.abs(response.rotation) / critical_rotation
+    with np.errstate(divide="ignore", invalid="ignore"):
+        root = np.where(
+            a > 0, (-b + np.sqrt(b * b + 4 * a)) / (2 * a), np.where(b > 0, 1 / b, np.inf)
+        )
+    index = a * lam**2 + b * lam
+    index[~intact] = -1
+    root[~intact] = np.inf
+    if index.max() >= 1:
+        return int(np.argmax(index)), lam
+    beam = int(np.argmin(root))
+    return None if root[beam] > end else (beam, float(root[beam]))
+
+
 def brute_force(lattice, end):
     """Break beams one by one, refactorising and solving from scratch each time.
 
@@ -34,22 +56,10 @@ def brute_force(lattice, end):
         except SingularMatrixError:
             return events, "mechanism"
         response = beam_response(lattice, unit.displacement)
-        a = (np.maximum(response.strain, 0) / EPS_CR) ** 2
-        b = np.abs(response.rotation) / THETA_CR
-        with np.errstate(divide="ignore", invalid="ignore"):
-            root = np.where(
-                a > 0, (-b + np.sqrt(b * b + 4 * a)) / (2 * a), np.where(b > 0, 1 / b, np.inf)
-            )
-        index = a * lam**2 + b * lam
-        index[~intact] = -1
-        root[~intact] = np.inf
-        if index.max() >= 1:
-            beam = int(np.argmax(index))
-        else:
-            beam = int(np.argmin(root))
-            if root[beam] > end:
-                return events, "end"
-            lam = root[beam]
+        found = next_beam(response, EPS_CR, THETA_CR, intact, lam, end)
+        if found is None:
+            return events, "end"
+        beam, lam = found
         force = lam * float(force_weights[prescribed] @ unit.reaction[prescribed])
         events.append((lam, force, beam))
         intact[beam] = False
@@ -129,22 +139,10 @@ def brute_force_sawtooth(lattice, end, teeth):
             return events
         response = beam_response(lattice, unit.displacement)
         growth = x[beams, np.minimum(tooth, teeth.count - 1)]
-        a = (np.maximum(response.strain, 0) / (EPS_CR * growth)) ** 2
-        b = np.abs(response.rotation) / (THETA_CR * growth)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            root = np.where(
-                a > 0, (-b + np.sqrt(b * b + 4 * a)) / (2 * a), np.where(b > 0, 1 / b, np.inf)
-            )
-        index = a * lam**2 + b * lam
-        index[~intact] = -1
-        root[~intact] = np.inf
-        if index.max() >= 1:
-            beam = int(np.argmax(index))
-        else:
-            beam = int(np.argmin(root))
-            if root[beam] > end:
-                return events
-            lam = root[beam]
+        found = next_beam(response, EPS_CR * growth, THETA_CR * growth, intact, lam, end)
+        if found is None:
+            return events
+        beam, lam = found
         force = lam * float(force_weights[prescribed] @ unit.reaction[prescribed])
         last = tooth[beam] == teeth.count - 1
         events.append((lam, force, beam, "break" if last else "soften"))

@@ -183,11 +183,8 @@ class SpringNetwork:
         modes = (3 * beams[:, None] + np.arange(3)).ravel()  # the beams' rows of B
         self._active_stiffness[modes] = 0.0
         # zero the entries of those rows of k B in place
-        operator = self._force_operator
-        starts = operator.indptr[modes]
-        counts = operator.indptr[modes + 1] - starts
-        entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        operator.data[entries] = 0.0
+        entries, _ = self._force_entries(modes)
+        self._force_operator.data[entries] = 0.0
         if contact:
             ids = self.facet_points.of_beams(beams)
             self.contacts.add(self.facet_points.batch(ids, self.beam_eigenstrain))
@@ -203,11 +200,16 @@ class SpringNetwork:
         self._compliance[modes] /= scale
         self._per_force[0][beams] /= ratio
         self._per_force[1][beams] /= ratio
+        entries, counts = self._force_entries(modes)
+        self._force_operator.data[entries] *= np.repeat(scale, counts)
+
+    def _force_entries(self, modes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The positions in ``k B``'s data of the entries of rows `modes`, and their counts."""
         operator = self._force_operator
         starts = operator.indptr[modes]
         counts = operator.indptr[modes + 1] - starts
         entries = np.repeat(starts - np.cumsum(counts) + counts, counts) + np.arange(counts.sum())
-        operator.data[entries] *= np.repeat(scale, counts)
+        return entries, counts
 
     @property
     def active_stiffness(self) -> np.ndarray:
