@@ -7,7 +7,10 @@ whose ratios are kept) are multiplied by factors found by
 realizations of the calibration case meets each of its targets within the tolerance. Every
 evaluation runs the same seeds (common random numbers: the search sees the parameters'
 effect, not the meshes' scatter) into ``calibration/<model>/eval-<k>/``, and is one
-block of rows of ``calibration.csv``. The models are calibrated side by side, their
+block of rows of ``calibration.csv``. With ``[calibration] start = "quick"`` the
+search of the campaign's ``--quick`` version runs first (into
+``calibration/<model>/quick/eval-<k>/``, the rows of level ``quick``), and the full
+search starts from its values with its Jacobian. The models are calibrated side by side, their
 evaluations in the same batches. The calibrated values are those of the best
 evaluation (the one that met the targets, or came closest); the cases then run with
 them and nothing else changed.
@@ -74,6 +77,11 @@ class ModelCalibration:
         Whether the best evaluation meets every target within the tolerance.
     tolerance : float
         The relative tolerance.
+    jacobian : numpy.ndarray or None
+        The search's last estimate of ``d log(mean / target) / d log(factor)``
+        (targets x adjusted keys).
+    coarse : ModelCalibration or None
+        The calibration of the ``--quick`` version this one started from, if any.
     """
 
     model: str
@@ -84,6 +92,8 @@ class ModelCalibration:
     best: int
     converged: bool
     tolerance: float
+    jacobian: np.ndarray | None = None
+    coarse: ModelCalibration | None = None
 
     @property
     def calibrated(self) -> CalibrationEvaluation:
@@ -134,14 +144,19 @@ def _mean_targets(outcomes, targets, model: str, point: SearchPoint) -> tuple[fl
     return tuple(math.fsum(f.value(t) for f in figures) / len(figures) for t in targets)
 
 
-def _realizations_at(campaign, out, model, point, updates) -> list[Realization]:
+#: the level of the evaluations of the search on the --quick version a full one starts from
+QUICK_LEVEL = "quick"
+
+
+def _realizations_at(campaign, out, model, point, updates, level) -> list[Realization]:
     case = campaign.file.calibration.case
-    group = f"{CALIBRATION}/{model}/eval-{point.evaluation}"
+    folder = f"{level}/" if level else ""
+    group = f"{CALIBRATION}/{model}/{folder}eval-{point.evaluation}"
     try:
         return realizations_of(campaign, out, case, model, group=group, updates=updates)
     except ValidationError as error:
         raise ComputationError(
-            f"calibration of model {model!r}, evaluation {point.evaluation}: "
+            f"calibration of model {model!r}, {folder}evaluation {point.evaluation}: "
             + format_validation_error(error, "the values tried are not valid")
         ) from None
 
@@ -151,28 +166,54 @@ class _Stopped(Exception):
 
 
 def _calibrate_model(
-    campaign: Campaign, out: Path, executor: RealizationExecutor, model: str, stop: Event
+    campaign: Campaign,
+    out: Path,
+    executor: RealizationExecutor,
+    model: str,
+    stop: Event,
+    *,
+    level: str = "",
+    prior: ModelCalibration | None = None,
 ) -> ModelCalibration:
-    """Run the search of one model to its end (batch after batch), unless `stop` is set."""
+    """Run the search of one model to its end (batch after batch), unless `stop` is set.
+
+    `level` names the folder of a coarse search's evaluations (none for the search
+    whose values the cases use); `prior`, a calibration to start from (its calibrated
+    values and Jacobian).
+    """
     section = campaign.file.calibration
     targets = tuple(t for t in section.targets if t in section.models[model])
     target_values = tuple(section.targets[t] for t in targets)
     adjustments = tuple(section.models[model][t] for t in targets)
-    search = SecantSearch(target_values, section.tolerance, campaign.calibration_steps)
     config = campaign.config(section.case, model)
+    start = jacobian = None
+    if prior is not None:
+        # the values reached, as factors of this campaign's base values
+        start = tuple(
+            math.log(prior.updates[a.key] / _base_value(config, a.key)) for a in adjustments
+        )
+        jacobian = prior.jacobian
+    search = SecantSearch(
+        target_values,
+        section.tolerance,
+        campaign.calibration_steps,
+        start=start,
+        jacobian=jacobian,
+    )
     evaluations = []
     while points := search.ask():
         if stop.is_set():
             raise _Stopped
         batch = [
-            (point, updates, _realizations_at(campaign, out, model, point, updates))
+            (point, updates, _realizations_at(campaign, out, model, point, updates, level))
             for point in points
             for updates in [_updates(config, adjustments, point.factors)]
         ]
         numbers = f"{points[0].evaluation}-{points[-1].evaluation}" if len(points) > 1 else ""
         outcomes = executor.run(
             [r for *_, runs in batch for r in runs],
-            description=f"calibration {model} {numbers or points[0].evaluation}",
+            description=f"calibration {model} {level + ' ' if level else ''}"
+            f"{numbers or points[0].evaluation}",
         )
         by_name = {o.realization.name: o for o in outcomes}
         means = []
@@ -193,6 +234,8 @@ def _calibrate_model(
         best=search.best.evaluation,
         converged=search.converged,
         tolerance=section.tolerance,
+        jacobian=search.current_jacobian,
+        coarse=prior,
     )
 
 
@@ -220,7 +263,12 @@ def calibrate(
         return ()
 
     def search(model: str) -> ModelCalibration:
-        calibration = _calibrate_model(campaign, out, executor, model, stop)
+        prior = None
+        if campaign.coarse is not None:
+            prior = _calibrate_model(
+                campaign.coarse, out, executor, model, stop, level=QUICK_LEVEL
+            )
+        calibration = _calibrate_model(campaign, out, executor, model, stop, prior=prior)
         if on_calibrated is not None and not stop.is_set():
             on_calibrated(calibration)
         return calibration
@@ -238,11 +286,17 @@ def calibrate(
 
 
 def write_calibration(path: Path, calibrations: tuple[ModelCalibration, ...]) -> Path:
-    """Write ``calibration.csv``: one row per model, evaluation and target."""
+    """Write ``calibration.csv``: one row per model, level, evaluation and target.
+
+    The level is ``quick`` for the evaluations of a coarse start, ``full`` for those of
+    the search whose best values the cases run with (``best`` and ``converged`` are
+    per level).
+    """
     rows: dict[str, list] = {
         name: []
         for name in (
             "model",
+            "level",
             "evaluation",
             "kind",
             "target",
@@ -255,13 +309,20 @@ def write_calibration(path: Path, calibrations: tuple[ModelCalibration, ...]) ->
             "converged",
         )
     }
-    for calibration in calibrations:
+    levels = [
+        (level, calibration)
+        for final in calibrations
+        for level, calibration in ((QUICK_LEVEL, final.coarse), ("full", final))
+        if calibration is not None
+    ]
+    for level, calibration in levels:
         for evaluation in calibration.evaluations:
             errors = calibration.relative_errors(evaluation)
             for k, target in enumerate(calibration.targets):
                 key = calibration.adjustments[k].key
                 is_best = evaluation.point.evaluation == calibration.best
                 rows["model"].append(calibration.model)
+                rows["level"].append(level)
                 rows["evaluation"].append(evaluation.point.evaluation)
                 rows["kind"].append(evaluation.point.kind)
                 rows["target"].append(target)

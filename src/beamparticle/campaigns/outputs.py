@@ -212,6 +212,7 @@ def summary_data(
                 "model": c.model,
                 "converged": c.converged,
                 "evaluations": len(c.evaluations),
+                "quick_evaluations": len(c.coarse.evaluations) if c.coarse else 0,
                 "best_evaluation": c.best,
                 "values": c.updates,
                 "targets": dict(zip(c.targets, c.target_values, strict=True)),

@@ -48,7 +48,8 @@ def _calibration(
                     format_quantity(target, best.means[k]),
                     f"{errors[k]:+.2%}",
                     f"{key} = {best.updates[key]:.6g}",
-                    f"{len(c.evaluations)}",
+                    f"{len(c.evaluations)}"
+                    + (f" (after {len(c.coarse.evaluations)} quick)" if c.coarse else ""),
                     "yes" if c.converged else f"**no** (tolerance {c.tolerance:.0%})",
                 ]
             )

@@ -87,6 +87,9 @@ class Campaign:
     configs : tuple of tuple of BaseModel
         ``configs[i][j]`` is the study config of case ``i`` and model ``j``, given to
         :func:`~beamparticle.study.run_study` (its seed is set per realization).
+    coarse : Campaign or None
+        The ``--quick`` version the calibration starts from (``[calibration] start =
+        "quick"``, full runs only), else None.
     """
 
     source: Path
@@ -95,6 +98,7 @@ class Campaign:
     models: tuple[ModelSetup, ...]
     cases: tuple[str, ...]
     configs: tuple[tuple[BaseModel, ...], ...]
+    coarse: Campaign | None = None
 
     def model(self, name: str) -> ModelSetup:
         """Return the model `name`."""
@@ -258,7 +262,10 @@ def load_campaign(path: str | Path, *, quick: bool = False) -> Campaign:
         )
         for case in file.cases
     )
-    campaign = Campaign(path, file, quick, tuple(models), tuple(file.cases), configs)
+    coarse = None
+    if not quick and file.calibration is not None and file.calibration.start == "quick":
+        coarse = load_campaign(path, quick=True)
+    campaign = Campaign(path, file, quick, tuple(models), tuple(file.cases), configs, coarse)
     for row in configs:
         for config in row:
             try:

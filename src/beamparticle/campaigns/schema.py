@@ -98,12 +98,21 @@ class CalibrationSection(Section):
     force by its threshold; its displacement at the peak is then a result). The mean
     over the realizations must meet each of a model's targets within ``tolerance``
     (relative).
+
+    ``start = "quick"`` starts each model's search from the calibration of the
+    campaign's ``--quick`` version (its coarser meshes and fewer realizations, run
+    first, in ``calibration/<model>/quick/``), with the Jacobian that search ended
+    with: the full search then needs no finite-difference evaluations, and often no
+    more than one or two evaluations. ``"base"`` (the default) starts from the base
+    study's values. The calibrated values are always those the full search meets the
+    targets with.
     """
 
     case: str
     targets: dict[str, float] = Field(min_length=1)
     tolerance: float = Field(0.02, gt=0, lt=1)
     max_iterations: int = Field(10, ge=1, le=100)
+    start: Literal["base", "quick"] = "base"
     models: dict[str, dict[str, Adjustment]] = Field(min_length=1)
 
     @model_validator(mode="after")

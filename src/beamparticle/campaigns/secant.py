@@ -12,9 +12,12 @@ scales the force only. The search
    parameter), updating ``J`` by Broyden's rank-one formula after each step,
 
 until every relative error ``|mean / target - 1|`` is within the tolerance or the
-steps are spent; :attr:`SecantSearch.best` is the evaluation with the smallest largest
-error. The search is deterministic: the same answers give the same points, which is
-what lets a resumed campaign find the evaluations it has already run.
+steps are spent. A search may instead start from a point ``start`` with the Jacobian
+of an earlier search (``jacobian``; e.g. the same calibration on coarser meshes): it
+then evaluates the start alone and goes on with secant steps from there.
+:attr:`SecantSearch.best` is the evaluation with the smallest largest error. The search
+is deterministic: the same answers give the same points, which is what lets a resumed
+campaign find the evaluations it has already run.
 """
 
 from __future__ import annotations
@@ -68,12 +71,18 @@ class SecantSearch:
         Secant steps at most (the start and the differences not counted).
     difference_step : float
         Relative change of each parameter for the finite differences.
+    start : tuple of float, optional
+        ``x0``, the log factors of the first point (default 0: the base values).
+    jacobian : numpy.ndarray, optional
+        An estimate of ``dr/dx`` (n, n) to start from instead of finite differences.
     """
 
     targets: tuple[float, ...]
     tolerance: float
     max_steps: int
     difference_step: float = 0.05
+    start: tuple[float, ...] | None = None
+    jacobian: np.ndarray | None = None
     evaluated: list[tuple[SearchPoint, tuple[float, ...]]] = field(default_factory=list)
     _jacobian: np.ndarray | None = None
     _last: tuple[np.ndarray, np.ndarray] | None = None
@@ -103,9 +112,12 @@ class SecantSearch:
             return []
         n = len(self.targets)
         if not self.evaluated:
+            x0 = np.zeros(n) if self.start is None else np.asarray(self.start, dtype=float)
             h = math.log1p(self.difference_step)
-            differences = [("difference", h * np.eye(n)[j]) for j in range(n)]
-            self._asked = self._points([("start", np.zeros(n)), *differences])
+            differences = [("difference", x0 + h * np.eye(n)[j]) for j in range(n)]
+            if self.jacobian is not None:
+                differences = []
+            self._asked = self._points([("start", x0), *differences])
         else:
             x, r = self._last
             try:
@@ -131,7 +143,10 @@ class SecantSearch:
         x = [np.asarray(p.log_factors) for p in points]
         if points[0].kind == "start":
             h = math.log1p(self.difference_step)
-            self._jacobian = np.column_stack([(r - residual[0]) / h for r in residual[1:]])
+            if len(points) > 1:
+                self._jacobian = np.column_stack([(r - residual[0]) / h for r in residual[1:]])
+            else:
+                self._jacobian = np.array(self.jacobian, dtype=float)
             self._last = (x[0], residual[0])
             self.done = self.meets(means[0])
         else:
@@ -141,6 +156,11 @@ class SecantSearch:
             self._steps += 1
             self.done = self.meets(means[0]) or self._steps >= self.max_steps
         self.done = self.done or self.meets(self.best_means)
+
+    @property
+    def current_jacobian(self) -> np.ndarray | None:
+        """The Jacobian estimate after the last answer (Broyden-updated), if any."""
+        return None if self._jacobian is None else self._jacobian.copy()
 
     @property
     def best(self) -> SearchPoint:

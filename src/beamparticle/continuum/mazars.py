@@ -30,13 +30,14 @@ as Code_Aster does.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 __all__ = [
     "MazarsLaw",
     "MaterialState",
+    "HistoryDamage",
     "MaterialUpdate",
     "plane_stress_stiffness",
     "principal_strains",
@@ -91,6 +92,36 @@ class MazarsLaw:
         return plane_stress_stiffness(self.young_modulus, self.poisson_ratio)
 
 
+@dataclass(frozen=True, eq=False)
+class HistoryDamage:
+    """The damage functions of a history, kept so that the next update reuses them.
+
+    ``tension``, ``tension_slope`` and ``compression`` are ``D_t``, ``dD_t/dkappa``
+    (:func:`scaled_tension_damage`) and ``D_c`` at the history ``kappa`` with the
+    stretch ``scale``. They depend on those two arrays only, and within a load step
+    most points keep both (only the loading points raise ``kappa``):
+    :func:`update_material` recomputes them only where ``kappa`` or ``scale``
+    differ from the ones recorded here, compared value by value, so a stale record
+    can never be used.
+    """
+
+    kappa: np.ndarray
+    scale: np.ndarray
+    tension: np.ndarray
+    tension_slope: np.ndarray
+    compression: np.ndarray
+
+    def select(self, index) -> HistoryDamage:
+        """Return the record of the points `index` (any numpy index)."""
+        return HistoryDamage(
+            self.kappa[index],
+            self.scale[index],
+            self.tension[index],
+            self.tension_slope[index],
+            self.compression[index],
+        )
+
+
 @dataclass(frozen=True)
 class MaterialState:
     """History of the law at every point: arrays of one shape (the points).
@@ -98,12 +129,14 @@ class MaterialState:
     ``kappa`` is the largest equivalent strain reached (at least ``kappa_0``),
     ``damage`` the damage ``D``, ``band_scale`` the stretch ``s`` of the tensile
     inelastic strain (a crack band sets it when the point starts to damage; NaN
-    until then, which counts as 1).
+    until then, which counts as 1). ``history_damage`` optionally records the damage
+    functions at ``kappa`` (:class:`HistoryDamage`; a cache, not part of the state).
     """
 
     kappa: np.ndarray
     damage: np.ndarray
     band_scale: np.ndarray
+    history_damage: HistoryDamage | None = field(default=None, repr=False, compare=False)
 
     @classmethod
     def virgin(cls, shape: tuple[int, ...], law: MazarsLaw) -> MaterialState:
@@ -119,7 +152,13 @@ class MaterialState:
 
     def select(self, index) -> MaterialState:
         """Return the state of the points `index` (any numpy index)."""
-        return MaterialState(self.kappa[index], self.damage[index], self.band_scale[index])
+        known = self.history_damage
+        return MaterialState(
+            self.kappa[index],
+            self.damage[index],
+            self.band_scale[index],
+            None if known is None else known.select(index),
+        )
 
 
 @dataclass(frozen=True)
@@ -431,8 +470,8 @@ def update_material(
     alpha_t, _ = _tension_weight(strain, nu, gradient=False, principal=principal)
     alpha_c = 1.0 - alpha_t
     weight_t, weight_c = alpha_t**law.beta, alpha_c**law.beta
-    damage_t, slope_t = scaled_tension_damage(kappa, k0, law.tension_a, law.tension_b, scale)
-    damage_c = damage_function(kappa, k0, law.compression_a, law.compression_b)
+    history = _history_damage(kappa, scale, law, state.history_damage)
+    damage_t, slope_t, damage_c = history.tension, history.tension_slope, history.compression
     candidate = np.minimum(weight_t * damage_t + weight_c * damage_c, max_damage)
     has_extension = eps_eq > 0
     candidate = np.where(has_extension, candidate, 0.0)
@@ -467,7 +506,9 @@ def update_material(
             + weight_slope[:, None] * alpha_gradient
         )
         material_tangent[where] -= effective_stress[where][:, :, None] * gradient[:, None, :]
-    new_state = MaterialState(kappa=kappa, damage=damage, band_scale=state.band_scale)
+    new_state = MaterialState(
+        kappa=kappa, damage=damage, band_scale=state.band_scale, history_damage=history
+    )
     return MaterialUpdate(
         stress=stress,
         tangent=material_tangent,
@@ -475,6 +516,29 @@ def update_material(
         equivalent_strain=eps_eq,
         loading=loading,
     )
+
+
+def _history_damage(kappa, scale, law: MazarsLaw, known: HistoryDamage | None) -> HistoryDamage:
+    """Return ``D_t``, ``dD_t/dkappa`` and ``D_c`` at `kappa`, reusing `known` where it can.
+
+    Only the points whose ``kappa`` or ``scale`` differ from `known`'s are computed (the
+    stretched tension damage is a Newton solve per point, the dearest part of an update).
+    """
+    k0, a_t, b_t = law.damage_threshold, law.tension_a, law.tension_b
+    a_c, b_c = law.compression_a, law.compression_b
+    if known is None or known.kappa.shape != kappa.shape:
+        tension, slope = scaled_tension_damage(kappa, k0, a_t, b_t, scale)
+        compression = damage_function(kappa, k0, a_c, b_c)
+        return HistoryDamage(kappa, scale, tension, slope, compression)
+    fresh = (known.kappa != kappa) | (known.scale != scale)
+    tension, slope = known.tension.copy(), known.tension_slope.copy()
+    compression = known.compression.copy()
+    if fresh.any():
+        tension[fresh], slope[fresh] = scaled_tension_damage(
+            kappa[fresh], k0, a_t, b_t, scale[fresh]
+        )
+        compression[fresh] = damage_function(kappa[fresh], k0, a_c, b_c)
+    return HistoryDamage(kappa, scale, tension, slope, compression)
 
 
 def uniaxial_tension_stress(strain, law: MazarsLaw) -> np.ndarray:

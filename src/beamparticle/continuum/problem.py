@@ -225,6 +225,8 @@ def _frozen_outside(update: MaterialUpdate, state: MaterialState, active) -> Mat
         kappa=np.where(keep, state.kappa, update.state.kappa),
         damage=np.where(keep, state.damage, update.state.damage),
         band_scale=np.where(keep, state.band_scale, update.state.band_scale),
+        # checked point by point against kappa when used: stale where frozen, so redone
+        history_damage=update.state.history_damage,
     )
     return MaterialUpdate(
         stress=update.stress,

@@ -3,6 +3,7 @@
 import threading
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 from beamparticle.campaigns import calibration as module
@@ -49,6 +50,27 @@ def test_search_of_a_linear_law_in_one_secant_step():
     assert a == pytest.approx(1.6 / 1.34) and a * b == pytest.approx(4100 / 3400)
 
 
+def test_search_from_an_earlier_jacobian_skips_the_differences():
+    """Started near the answer with a known Jacobian: the start, then secant steps only."""
+
+    def law(points):
+        return [(3400.0 * a * b, 1.34e-4 * a) for a, b in (p.factors for p in points)]
+
+    jacobian = np.array([[1.0, 1.0], [1.0, 0.0]])  # d log(mean) / d log(factor), exact
+    search = SecantSearch((4100.0, 1.6e-4), 0.001, 5, start=(0.1, 0.05), jacobian=jacobian)
+    while points := search.ask():
+        search.tell(law(points))
+    assert [p.kind for p, _ in search.evaluated] == ["start", "secant"]
+    assert search.evaluated[0][0].log_factors == (0.1, 0.05)
+    assert search.converged
+    # started at the answer: one evaluation
+    answer = search.best.log_factors
+    again = SecantSearch((4100.0, 1.6e-4), 0.001, 5, start=answer, jacobian=jacobian)
+    while points := again.ask():
+        again.tell(law(points))
+    assert [p.kind for p, _ in again.evaluated] == ["start"] and again.converged
+
+
 def test_calibration_recovers_the_strain_and_modulus_of_its_target(tmp_path, thread_client):
     truth = run_campaign(
         load_campaign(write_campaign(tmp_path / "truth", TRUTH)),
@@ -92,6 +114,57 @@ def test_calibration_recovers_the_strain_and_modulus_of_its_target(tmp_path, thr
     assert outcome.statistics.get("plain", "lattice").estimate("peak_force").mean == pytest.approx(
         targets["peak_force"], rel=0.002
     )
+
+
+def test_a_calibration_started_on_the_quick_version_meets_the_full_targets(
+    tmp_path, thread_client
+):
+    """``start = "quick"``: the coarse search first (6 mm cells, one mesh), then the full
+    one from its values and Jacobian, without finite differences; the values the cases
+    use are the full search's."""
+    truth = run_campaign(
+        load_campaign(write_campaign(tmp_path / "truth", TRUTH)),
+        tmp_path / "t",
+        client=thread_client,
+    ).statistics.get("truth", "lattice")
+    targets = {
+        "peak_force": truth.estimate("peak_force").mean,
+        "displacement_at_peak": truth.estimate("displacement_at_peak").mean,
+    }
+    text = CALIBRATED.format(case="plain", **targets).replace(
+        "tolerance = 0.002\n", 'tolerance = 0.002\nstart = "quick"\n'
+    )
+    text += "[quick]\nrealizations = 1\nstudy_quick = false\n"
+    text += "[quick.overrides.lattice]\ncell_size = 0.006\n"
+    path = write_campaign(tmp_path / "calibrated", text)
+    campaign = load_campaign(path)
+    assert campaign.coarse is not None and campaign.coarse.quick
+    outcome = run_campaign(campaign, tmp_path / "c", client=thread_client)
+    (calibration,) = outcome.calibrations
+    coarse = calibration.coarse
+    assert coarse is not None and coarse.converged
+    assert calibration.converged
+    assert "difference" not in [e.point.kind for e in calibration.evaluations]
+    assert len(calibration.evaluations) < len(coarse.evaluations)
+    # the full search started where the coarse one ended, and met the full targets
+    first = calibration.evaluations[0].updates
+    assert first["failure.critical_strain"] == pytest.approx(
+        coarse.updates["failure.critical_strain"], rel=1e-12
+    )
+    values = calibration.updates
+    assert values["failure.critical_strain"] == pytest.approx(TRUE_STRAIN, rel=0.01)
+    assert values["material.young_modulus"] == pytest.approx(TRUE_MODULUS, rel=0.01)
+    root = tmp_path / "c" / "calibration" / "lattice"
+    assert sorted(p.name for p in (root / "quick" / "eval-0").iterdir()) == ["seed-1"]
+    assert sorted(p.name for p in (root / "eval-0").iterdir()) == ["seed-1", "seed-2"]
+    table = read_csv(tmp_path / "c" / "calibration.csv")
+    levels = list(table["level"])
+    assert levels.count("quick") == 2 * len(coarse.evaluations)
+    assert levels.count("full") == 2 * len(calibration.evaluations)
+    assert table["best"].sum() == 4  # one best evaluation per level, two targets
+    # the case runs with the full search's values
+    summary = tmp_path / "c" / "cases" / "notched" / "lattice" / "seed-1" / "summary.json"
+    assert repr(values["failure.critical_strain"]) in summary.read_text()
 
 
 def test_a_model_calibrated_on_some_targets_meets_them_and_reports_the_rest(
@@ -152,14 +225,16 @@ def test_a_model_calibrated_first_runs_its_cases_while_the_others_calibrate(monk
     """The slow model's search only ends once the fast model's cases have started."""
     fast_cases_started = threading.Event()
 
-    def search(campaign, out, executor, model, stop):
+    def search(campaign, out, executor, model, stop, **_):
         if model == "slow":
             assert fast_cases_started.wait(timeout=10), "the fast model's cases waited"
         return SimpleNamespace(model=model)
 
     monkeypatch.setattr(module, "_calibrate_model", search)
     campaign = SimpleNamespace(
-        file=SimpleNamespace(calibration=object()), calibrated_models=("slow", "fast")
+        file=SimpleNamespace(calibration=object()),
+        calibrated_models=("slow", "fast"),
+        coarse=None,
     )
     started = []
 

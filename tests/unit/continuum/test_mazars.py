@@ -171,6 +171,50 @@ def test_inputs_are_not_changed():
     np.testing.assert_array_equal(state.damage, kept[2])
 
 
+def _fields(update):
+    state = update.state
+    return (update.stress, update.tangent, state.kappa, state.damage, update.loading)
+
+
+def test_recorded_history_damage_changes_no_update():
+    """An update from a state that records its damage functions equals one from scratch,
+    also where the record is stale (kappa or the stretch changed since)."""
+    rng = np.random.default_rng(4)
+    strain = rng.normal(0.0, 4e-4, (40, 3))
+    scale = np.where(rng.random(40) < 0.5, 1.0, 30.0)
+    first = update_material(strain, MaterialState.virgin((40,), LAW).with_band_scale(scale), LAW)
+    recorded = first.state
+    assert recorded.history_damage is not None
+    bare = MaterialState(recorded.kappa, recorded.damage, recorded.band_scale)
+    # a smaller strain everywhere but at a few points, which load further
+    second = 0.5 * strain
+    second[:5] = 3.0 * strain[:5]
+    for a, b in zip(
+        _fields(update_material(second, recorded, LAW)),
+        _fields(update_material(second, bare, LAW)),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+    # stale records: kappa raised and the stretch changed behind the record's back
+    kappa = recorded.kappa.copy()
+    kappa[10:15] *= 1.7
+    band = recorded.band_scale.copy()
+    band[20:25] = 80.0
+    stale = MaterialState(kappa, recorded.damage, band, recorded.history_damage)
+    fresh = MaterialState(kappa, recorded.damage, band)
+    for a, b in zip(
+        _fields(update_material(second, stale, LAW)),
+        _fields(update_material(second, fresh, LAW)),
+        strict=True,
+    ):
+        np.testing.assert_array_equal(a, b)
+    # a selection keeps its part of the record
+    part = recorded.select(slice(3, 9))
+    np.testing.assert_array_equal(
+        part.history_damage.tension, recorded.history_damage.tension[3:9]
+    )
+
+
 def test_scale_one_is_the_local_law():
     kappa = np.linspace(1e-4, 2e-3, 7)
     local = damage_function(kappa, 1e-4, 1.0, 1e4)
