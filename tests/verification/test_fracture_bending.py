@@ -155,3 +155,22 @@ def test_backends_give_the_same_curve(lattice, shrinkage):
     np.testing.assert_allclose(
         a.displacement, b.displacement, rtol=1e-8, atol=1e-8 * a.displacement.max()
     )
+
+
+def test_a_contact_point_that_keeps_changing_state_stops_the_run(lattice, monkeypatch):
+    """The rule that ends a contact cycle at one load: with its threshold at one change,
+    the first point to change twice at one load stops the test (no_convergence, naming
+    it), with the curve so far kept; at the default threshold the same test runs on."""
+    from beamparticle.lattice import fracture
+
+    full, _ = bend(lattice)
+    assert "changed state" not in full.stop_detail
+    monkeypatch.setattr(fracture, "_CYCLE_FLIPS", 1)
+    result, _ = bend(lattice)
+    assert result.stop_reason == StopReason.NO_CONVERGENCE
+    assert "changed state 1 times" in result.stop_detail
+    assert "contact point" in result.stop_detail
+    assert len(result.force) <= len(full.force)
+    n = len(result.force) - 1
+    np.testing.assert_array_equal(result.force[:n], full.force[:n])
+    assert result.energy_balance_error < 0.01

@@ -75,6 +75,11 @@ _MAX_FLIPS = 12  # state changes of one contact point at one load before it is h
 # consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
 # times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
+#: changes of one contact point at one load that mean its states cycle: a held point
+#: still opens in tension and closes when penetrated, and one that keeps doing so after
+#: this many changes has no consistent state at this load (the flips of friction are
+#: held after _MAX_FLIPS)
+_CYCLE_FLIPS = 4 * _MAX_FLIPS
 #: contact iterations at one state that switch the most tensile point first; later ones
 #: follow the least-index rule, whose sequence ends (see `contact_changes`)
 _TENSION_FIRST_ITERATIONS = 50
@@ -403,10 +408,20 @@ class FractureSolver:
                 )
                 if changes is not None:
                     iterations += 1
-                    if iterations > _MAX_CONTACT_ITERATIONS + _MAX_FLIPS * len(self.contacts):
+                    cycling = self._flip_count[changes.points] > _CYCLE_FLIPS
+                    if cycling.any() or iterations > (
+                        _MAX_CONTACT_ITERATIONS + _MAX_FLIPS * len(self.contacts)
+                    ):
+                        detail = ""
+                        if cycling.any():
+                            detail = (
+                                f" (contact point {int(changes.points[cycling][0])} "
+                                f"changed state {_CYCLE_FLIPS} times)"
+                            )
                         return self._stop(
                             StopReason.NO_CONVERGENCE,
-                            f"the contact states found no consistent set at load {lam:.6g}",
+                            f"the contact states found no consistent set at load {lam:.6g}"
+                            + detail,
                         )
                     outside_cascade = self._pending_release is None
                     if outside_cascade:
