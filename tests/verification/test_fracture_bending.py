@@ -157,19 +157,18 @@ def test_backends_give_the_same_curve(lattice, shrinkage):
     )
 
 
-def test_a_contact_point_that_keeps_changing_state_stops_the_run(lattice, monkeypatch):
-    """The rule that ends a contact cycle at one load: with its threshold at one change,
-    the first point to change twice at one load stops the test (no_convergence, naming
-    it), with the curve so far kept; at the default threshold the same test runs on."""
+def test_contact_states_that_come_back_stop_the_run(lattice, monkeypatch):
+    """The rule that ends a cycle of contact switches at one load, its wiring: allowed
+    no state at all (-1 returns), the first switch stops the test (no_convergence,
+    saying so) with the curve so far kept; at the default the same test runs on."""
     from beamparticle.lattice import fracture
 
     full, _ = bend(lattice)
-    assert "changed state" not in full.stop_detail
-    monkeypatch.setattr(fracture, "_CYCLE_FLIPS", 1)
+    assert "a cycle" not in full.stop_detail
+    monkeypatch.setattr(fracture, "_CYCLE_RETURNS", -1)
     result, _ = bend(lattice)
     assert result.stop_reason == StopReason.NO_CONVERGENCE
-    assert "changed state 1 times" in result.stop_detail
-    assert "contact point" in result.stop_detail
+    assert "came back to the same states" in result.stop_detail
     assert len(result.force) <= len(full.force)
     n = len(result.force) - 1
     np.testing.assert_array_equal(result.force[:n], full.force[:n])

@@ -33,6 +33,7 @@ creep relaxation of stresses took (zero without creep).
 
 from __future__ import annotations
 
+import hashlib
 import logging
 from dataclasses import dataclass
 from functools import partial
@@ -75,11 +76,10 @@ _MAX_FLIPS = 12  # state changes of one contact point at one load before it is h
 # consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
 # times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
-#: changes of one contact point at one load that mean its states cycle: a held point
-#: still opens in tension and closes when penetrated, and one that keeps doing so after
-#: this many changes has no consistent state at this load (the flips of friction are
-#: held after _MAX_FLIPS)
-_CYCLE_FLIPS = 4 * _MAX_FLIPS
+#: times the contact states at one load (since the last break) may come back to one they
+#: had before the run stops: a held point still opens in tension and closes when
+#: penetrated, so the switches can cycle through the same states for ever
+_CYCLE_RETURNS = 3
 #: contact iterations at one state that switch the most tensile point first; later ones
 #: follow the least-index rule, whose sequence ends (see `contact_changes`)
 _TENSION_FIRST_ITERATIONS = 50
@@ -220,6 +220,8 @@ class FractureSolver:
         self._solves = self._factorizations = 0
         self._flip_load = None
         self._flip_count = np.zeros(0, dtype=int)
+        self._seen_load = None  # the contact states met at one load (cycle watch)
+        self._seen: dict[bytes, int] = {}
         self._system: StageSystem | None = None
         self._peak = Peak()
         self._peak_state = None
@@ -408,15 +410,15 @@ class FractureSolver:
                 )
                 if changes is not None:
                     iterations += 1
-                    cycling = self._flip_count[changes.points] > _CYCLE_FLIPS
-                    if cycling.any() or iterations > (
+                    returns = self._returns_of_contact_states()
+                    if returns > _CYCLE_RETURNS or iterations > (
                         _MAX_CONTACT_ITERATIONS + _MAX_FLIPS * len(self.contacts)
                     ):
                         detail = ""
-                        if cycling.any():
+                        if returns > _CYCLE_RETURNS:
                             detail = (
-                                f" (contact point {int(changes.points[cycling][0])} "
-                                f"changed state {_CYCLE_FLIPS} times)"
+                                f" (they came back to the same states {_CYCLE_RETURNS} "
+                                "times: a cycle)"
                             )
                         return self._stop(
                             StopReason.NO_CONVERGENCE,
@@ -718,6 +720,26 @@ class FractureSolver:
         if changes is not None:
             flips[changes.points] += 1
         return changes
+
+    def _returns_of_contact_states(self) -> int:
+        """How often the contact points have had their present states at this load.
+
+        The states (open, stick or slip, slip directions, and which points are held)
+        since the last break, at the load of the flip count (:meth:`_flips_at`, called
+        just before); a state that comes back again and again is a cycle of the
+        switches (the held points still open and close), which no number of switches
+        ends.
+        """
+        c = self.contacts
+        key = (self._flip_load, len(c))
+        if self._seen_load != key:
+            self._seen_load, self._seen = key, {}
+        digest = hashlib.blake2b(digest_size=16)
+        for part in (c.status, c.slip_sign, self._flip_count >= _MAX_FLIPS):
+            digest.update(np.ascontiguousarray(part).tobytes())
+        state = digest.digest()
+        self._seen[state] = self._seen.get(state, 0) + 1
+        return self._seen[state] - 1
 
     def _flips_at(self, lam: float) -> np.ndarray:
         """Number of state changes of each contact point at load `lam` since the last break
