@@ -155,3 +155,21 @@ def test_backends_give_the_same_curve(lattice, shrinkage):
     np.testing.assert_allclose(
         a.displacement, b.displacement, rtol=1e-8, atol=1e-8 * a.displacement.max()
     )
+
+
+def test_contact_states_that_come_back_stop_the_run(lattice, monkeypatch):
+    """The rule that ends a cycle of contact switches at one load, its wiring: allowed
+    no state at all (-1 returns), the first switch stops the test (no_convergence,
+    saying so) with the curve so far kept; at the default the same test runs on."""
+    from beamparticle.lattice import fracture
+
+    full, _ = bend(lattice)
+    assert "a cycle" not in full.stop_detail
+    monkeypatch.setattr(fracture, "_CYCLE_RETURNS", -1)
+    result, _ = bend(lattice)
+    assert result.stop_reason == StopReason.NO_CONVERGENCE
+    assert "came back to the same states" in result.stop_detail
+    assert len(result.force) <= len(full.force)
+    n = len(result.force) - 1
+    np.testing.assert_array_equal(result.force[:n], full.force[:n])
+    assert result.energy_balance_error < 0.01
