@@ -77,9 +77,11 @@ _MAX_FLIPS = 12  # state changes of one contact point at one load before it is h
 # times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
 _MAX_CONTACT_ITERATIONS = 200
 #: times the contact states at one load (since the last break) may come back to one they
-#: had before the run stops: a held point still opens in tension and closes when
-#: penetrated, so the switches can cycle through the same states for ever
-_CYCLE_RETURNS = 3
+#: had, with the same points held, before the run stops. A cycle of friction flips ends
+#: when its points are held (after _MAX_FLIPS flips each: the held points are part of
+#: the states), so a state that comes back more often than that is a cycle the holds
+#: cannot end: a held point still opens in tension and closes when penetrated
+_CYCLE_RETURNS = _MAX_FLIPS
 #: contact iterations at one state that switch the most tensile point first; later ones
 #: follow the least-index rule, whose sequence ends (see `contact_changes`)
 _TENSION_FIRST_ITERATIONS = 50
@@ -418,7 +420,7 @@ class FractureSolver:
                         if returns > _CYCLE_RETURNS:
                             detail = (
                                 f" (they came back to the same states {_CYCLE_RETURNS} "
-                                "times: a cycle)"
+                                "times, the same points held: a cycle)"
                             )
                         return self._stop(
                             StopReason.NO_CONVERGENCE,
