@@ -10,8 +10,8 @@ effect, not the meshes' scatter) into ``calibration/<model>/eval-<k>/``, and is 
 block of rows of ``calibration.csv``. With ``[calibration] start = "quick"`` the
 search of the campaign's ``--quick`` version runs first (into
 ``calibration/<model>/quick/eval-<k>/``, the rows of level ``quick``), and the full
-search starts from its values with its Jacobian. The models are calibrated side by side, their
-evaluations in the same batches. The calibrated values are those of the best
+search starts from its values with its Jacobian. The models are calibrated side by
+side, their evaluations in the same batches. The calibrated values are those of the best
 evaluation (the one that met the targets, or came closest); the cases then run with
 them and nothing else changed.
 

@@ -114,9 +114,11 @@ class SecantSearch:
         if not self.evaluated:
             x0 = np.zeros(n) if self.start is None else np.asarray(self.start, dtype=float)
             h = math.log1p(self.difference_step)
-            differences = [("difference", x0 + h * np.eye(n)[j]) for j in range(n)]
-            if self.jacobian is not None:
-                differences = []
+            differences = (
+                [("difference", x0 + h * np.eye(n)[j]) for j in range(n)]
+                if self.jacobian is None
+                else []  # the Jacobian is known: the start alone
+            )
             self._asked = self._points([("start", x0), *differences])
         else:
             x, r = self._last

@@ -73,8 +73,9 @@ __all__ = ["Stage", "Event", "FractureOptions", "FractureSolver", "FractureResul
 logger = logging.getLogger(__name__)
 
 _MAX_FLIPS = 12  # state changes of one contact point at one load before it is held
-# consecutive contact switches: each flips a point, and a point flips at most _MAX_FLIPS
-# times at one load, so more than _MAX_FLIPS per point (plus some) cannot happen
+# consecutive contact switches at one load, at most this plus _MAX_FLIPS per point: a
+# safety limit (a held point still opens and closes, so switches can cycle; the cycles
+# are caught sooner by _CYCLE_RETURNS)
 _MAX_CONTACT_ITERATIONS = 200
 #: times the contact states at one load (since the last break) may come back to one they
 #: had, with the same points held, before the run stops. A cycle of friction flips ends

@@ -39,6 +39,18 @@ displacement_at_peak = {{ key = "material.young_modulus" }}
 CALIBRATED = lattice_campaign(2, TWO_CASES_TABLES) + CALIBRATION
 
 
+def truth_means(tmp_path, client, text=TRUTH) -> dict[str, float]:
+    """The mean peak force and displacement at the peak of the campaign `text`'s case
+    ``truth`` (the targets a calibration must find its parameters back from)."""
+    row = run_campaign(
+        load_campaign(write_campaign(tmp_path / "truth", text)), tmp_path / "t", client=client
+    ).statistics.get("truth", "lattice")
+    return {
+        "peak_force": row.estimate("peak_force").mean,
+        "displacement_at_peak": row.estimate("displacement_at_peak").mean,
+    }
+
+
 def test_search_of_a_linear_law_in_one_secant_step():
     search = SecantSearch((4100.0, 1.6e-4), 0.001, 5)
     while points := search.ask():
@@ -72,16 +84,7 @@ def test_search_from_an_earlier_jacobian_skips_the_differences():
 
 
 def test_calibration_recovers_the_strain_and_modulus_of_its_target(tmp_path, thread_client):
-    truth = run_campaign(
-        load_campaign(write_campaign(tmp_path / "truth", TRUTH)),
-        tmp_path / "t",
-        client=thread_client,
-    )
-    row = truth.statistics.get("truth", "lattice")
-    targets = {
-        "peak_force": row.estimate("peak_force").mean,
-        "displacement_at_peak": row.estimate("displacement_at_peak").mean,
-    }
+    targets = truth_means(tmp_path, thread_client)
     path = write_campaign(tmp_path / "calibrated", CALIBRATED.format(case="plain", **targets))
     outcome = run_campaign(load_campaign(path), tmp_path / "c", client=thread_client)
     (calibration,) = outcome.calibrations
@@ -122,15 +125,7 @@ def test_a_calibration_started_on_the_quick_version_meets_the_full_targets(
     """``start = "quick"``: the coarse search first (6 mm cells, one mesh), then the full
     one from its values and Jacobian, without finite differences; the values the cases
     use are the full search's."""
-    truth = run_campaign(
-        load_campaign(write_campaign(tmp_path / "truth", TRUTH)),
-        tmp_path / "t",
-        client=thread_client,
-    ).statistics.get("truth", "lattice")
-    targets = {
-        "peak_force": truth.estimate("peak_force").mean,
-        "displacement_at_peak": truth.estimate("displacement_at_peak").mean,
-    }
+    targets = truth_means(tmp_path, thread_client)
     text = CALIBRATED.format(case="plain", **targets).replace(
         "tolerance = 0.002\n", 'tolerance = 0.002\nstart = "quick"\n'
     )
@@ -173,15 +168,8 @@ def test_a_model_calibrated_on_some_targets_meets_them_and_reports_the_rest(
     """The Mazars model's way: the threshold for the peak force, the displacement a result."""
     truth = lattice_campaign(2, f"[cases.truth.failure]\ncritical_strain = {TRUE_STRAIN}\n")
     truth += f"critical_rotation = {TRUE_STRAIN * 2e-3 / 1.2e-4}\n"
-    row = run_campaign(
-        load_campaign(write_campaign(tmp_path / "truth", truth)),
-        tmp_path / "t",
-        client=thread_client,
-    ).statistics.get("truth", "lattice")
-    targets = {
-        "peak_force": row.estimate("peak_force").mean,
-        "displacement_at_peak": 2.0 * row.estimate("displacement_at_peak").mean,
-    }
+    targets = truth_means(tmp_path, thread_client, truth)
+    targets["displacement_at_peak"] *= 2.0
     text = CALIBRATED.format(case="plain", **targets).replace(
         'displacement_at_peak = { key = "material.young_modulus" }\n', ""
     )
