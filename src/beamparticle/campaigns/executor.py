@@ -6,6 +6,12 @@ the realizations that read it are tasks that depend on it. Each realization is s
 by its own seed and written by its own task, so the results do not depend on the
 number of workers, their order or the scheduler. A failed realization (its study
 raised, or its worker died) is an outcome like the others: it never stops the batch.
+The longest tasks go first, so that none is left to run alone at the end: each task's
+dask priority is the mean wall time of the realizations of its model computed so far
+(the calibration's tell the cases'), and within a batch the realizations that read a
+drying (their shrinkage stage makes them the longest) are submitted first, after the
+dryings they wait for. The order
+changes when a realization runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
 over.
@@ -72,18 +78,30 @@ class RealizationExecutor:
     computed: int = 0
     skipped: int = 0
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
+    _seconds: dict = field(default_factory=dict, repr=False)
+
+    def _priority(self, realization: Realization) -> int:
+        """The dask priority of `realization`: its model's mean run time so far (s)."""
+        with self._lock:
+            times = self._seconds.get(realization.model, ())
+            return round(sum(times) / len(times)) if times else 0
 
     def _threads(self) -> int:
         return max(1, sum(self.client.nthreads().values()))
 
-    def _submit_dryings(self, pending: Sequence[Realization], token: str) -> dict:
+    def _submit_dryings(self, pending: Sequence[Realization], token: str, priority: int) -> dict:
         futures = {}
         for realization in pending:
             drying = realization.drying
             if drying is None or drying.key in futures or drying.path(self.shared).exists():
                 continue
             futures[drying.key] = self.client.submit(
-                compute_drying, drying, self.shared, key=f"drying-{drying.key}-{token}", pure=False
+                compute_drying,
+                drying,
+                self.shared,
+                key=f"drying-{drying.key}-{token}",
+                pure=False,
+                priority=priority,
             )
         return futures
 
@@ -107,9 +125,12 @@ class RealizationExecutor:
         for group in groups:
             self._report_if_over(group, groups, over, realizations, outcomes)
         token = uuid.uuid4().hex[:8]
-        dryings = self._submit_dryings(pending, token)
+        priorities = {r.name: self._priority(r) for r in pending}
+        # a drying goes before every task of the batch: those that read it wait for it
+        dryings = self._submit_dryings(pending, token, max(priorities.values(), default=0) + 1)
         futures = {}
-        for realization in pending:
+        # those with a shrinkage stage first (a stable sort: the given order otherwise)
+        for realization in sorted(pending, key=lambda r: r.drying is None):
             drying = realization.drying
             after = [dryings[drying.key]] if drying is not None and drying.key in dryings else []
             future = self.client.submit(
@@ -119,6 +140,7 @@ class RealizationExecutor:
                 *after,
                 key=f"{realization.name}-{token}",
                 pure=False,
+                priority=priorities[realization.name],
             )
             futures[future] = realization
         failed = 0
@@ -136,6 +158,8 @@ class RealizationExecutor:
                 failed += outcome.status == "failed"
                 with self._lock:
                     self.computed += outcome.status == "computed"
+                    if outcome.status == "computed":
+                        self._seconds.setdefault(realization.model, []).append(outcome.seconds)
                 task.update(
                     done,
                     done=done - failed,

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import json
 import logging
+import time
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -82,11 +83,17 @@ RealizationStatus = Literal["computed", "skipped", "failed"]
 
 @dataclass(frozen=True)
 class RealizationOutcome:
-    """What became of a realization: computed, skipped (complete already) or failed."""
+    """What became of a realization: computed, skipped (complete already) or failed.
+
+    ``seconds`` is the wall time of its run (s; 0 if it did not run): it only orders
+    later tasks (:class:`~beamparticle.campaigns.executor.RealizationExecutor`), never
+    an output.
+    """
 
     realization: Realization
     status: RealizationStatus
     error: str = ""
+    seconds: float = 0.0
 
 
 def _expected_config(realization: Realization) -> dict:
@@ -122,6 +129,7 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
     """
     from threadpoolctl import threadpool_limits
 
+    started = time.perf_counter()
     solver = None if realization.drying is None else SharedDrying(Path(shared))
     try:
         with threadpool_limits(limits=1):
@@ -134,5 +142,7 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
             )
     except Exception as error:  # a failed realization is reported, the campaign goes on
         message = " ".join(f"{type(error).__name__}: {error}".split())
-        return RealizationOutcome(realization, "failed", message)
-    return RealizationOutcome(realization, "computed")
+        return RealizationOutcome(
+            realization, "failed", message, seconds=time.perf_counter() - started
+        )
+    return RealizationOutcome(realization, "computed", seconds=time.perf_counter() - started)

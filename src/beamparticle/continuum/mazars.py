@@ -259,6 +259,19 @@ def damage_function_derivative(kappa, threshold: float, a, b) -> np.ndarray:
     return np.where((excess > 0) & (value > 0) & (value < 1), slope, 0.0)
 
 
+def _damage_and_slope(kappa, threshold: float, a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Return :func:`damage_function` and :func:`damage_function_derivative` at once.
+
+    The same expressions, with the exponential computed once (the same bits).
+    """
+    excess = kappa - threshold
+    safe_kappa = np.maximum(kappa, threshold)
+    decay = np.exp(-b * np.maximum(excess, 0.0))
+    value = np.clip(1.0 - (1.0 - a) * threshold / safe_kappa - a * decay, 0.0, 1.0)
+    slope = (1.0 - a) * threshold / safe_kappa**2 + a * b * decay
+    return value, np.where((excess > 0) & (value > 0) & (value < 1), slope, 0.0)
+
+
 def damage_weights(strain: np.ndarray, poisson_ratio: float) -> tuple[np.ndarray, np.ndarray]:
     """Return Mazars' weights ``(alpha_t, alpha_c)`` of plane stress strains.
 
@@ -392,26 +405,30 @@ def scaled_tension_damage(
     hardens = peak > threshold
     low, high = np.full_like(target, peak), target.copy()
     reference = target.copy()
+    # Each point iterates until its own residual is at round-off; the points still
+    # iterating are gathered so that those done cost nothing (a point whose stretch
+    # is extreme may take all 100 iterations, all the others about 5).
+    active = np.arange(target.size)
     for _ in range(100):
-        d_ref = damage_function(reference, threshold, a, b)
+        ref, s_a, target_a = reference[active], s[active], target[active]
+        d_ref, d_ref_slope = _damage_and_slope(ref, threshold, a, b)
         if hardens:
-            residual = reference + (s - 1.0) * (reference * d_ref - peak_inelastic) - target
+            residual = ref + (s_a - 1.0) * (ref * d_ref - peak_inelastic) - target_a
         else:
-            residual = reference * (1.0 + (s - 1.0) * d_ref) - target
-        done = np.abs(residual) <= 1e-14 * target
-        if done.all():
+            residual = ref * (1.0 + (s_a - 1.0) * d_ref) - target_a
+        going = ~(np.abs(residual) <= 1e-14 * target_a)
+        if not going.any():
             break
-        low = np.where(residual < 0, reference, low)
-        high = np.where(residual > 0, reference, high)
-        derivative = 1.0 + (s - 1.0) * (
-            d_ref + reference * damage_function_derivative(reference, threshold, a, b)
-        )
-        newton = reference - residual / derivative
+        active, ref, residual = active[going], ref[going], residual[going]
+        s_a, d_ref, d_ref_slope = s_a[going], d_ref[going], d_ref_slope[going]
+        low_a = np.where(residual < 0, ref, low[active])
+        high_a = np.where(residual > 0, ref, high[active])
+        low[active], high[active] = low_a, high_a
+        newton = ref - residual / (1.0 + (s_a - 1.0) * (d_ref + ref * d_ref_slope))
         # Keep the iterate inside the bracket (bisection when Newton leaves it).
-        inside = (newton >= low) & (newton <= high)
-        reference = np.where(done, reference, np.where(inside, newton, 0.5 * (low + high)))
-    d_ref = damage_function(reference, threshold, a, b)
-    d_ref_slope = damage_function_derivative(reference, threshold, a, b)
+        inside = (newton >= low_a) & (newton <= high_a)
+        reference[active] = np.where(inside, newton, 0.5 * (low_a + high_a))
+    d_ref, d_ref_slope = _damage_and_slope(reference, threshold, a, b)
     reference_rate = 1.0 / (1.0 + (s - 1.0) * (d_ref + reference * d_ref_slope))
     if hardens:
         value = (s * d_ref * reference - (s - 1.0) * peak_inelastic) / target

@@ -254,3 +254,23 @@ def test_scaled_hardening_law_stretches_only_its_softening(scale):
     down, _ = scaled_tension_damage(strain - step, 0.65e-4, 1.0, 1e4, scale)
     softening = ~rising & (damage < 0.99)
     np.testing.assert_allclose(slope[softening], ((up - down) / (2 * step))[softening], rtol=1e-4)
+
+
+def test_each_point_is_solved_as_if_alone():
+    # The iteration gathers the points still iterating: a point's damage must not depend
+    # on the others (a point with an extreme stretch takes all 100 iterations).
+    rng = np.random.default_rng(3)
+    kappa = 10 ** rng.uniform(-4.3, -1.5, 60)
+    scale = 10 ** rng.uniform(0.0, 8.0, 60)
+    damage, slope = scaled_tension_damage(kappa, 0.5e-4, 1.0, 1e4, scale)
+    alone = [
+        scaled_tension_damage(k[None], 0.5e-4, 1.0, 1e4, s)
+        for k, s in zip(kappa, scale, strict=True)
+    ]
+    np.testing.assert_array_equal(damage, [d[0] for d, _ in alone])
+    np.testing.assert_array_equal(slope, [s[0] for _, s in alone])
+    strain, stress = scaled_tension_curve(np.array([2e-4, 1e-3]), LAW, 1e8)
+    extreme, _ = scaled_tension_damage(strain, 1e-4, 1.0, 1e4, 1e8)
+    np.testing.assert_allclose(
+        LAW.young_modulus * strain * (1 - extreme), stress, rtol=1e-9, atol=1e-6 * 3.4e6
+    )

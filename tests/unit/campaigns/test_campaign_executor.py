@@ -1,0 +1,95 @@
+"""The order in which the executor hands realizations to dask: longest first."""
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import distributed
+import pytest
+
+from beamparticle.campaigns import executor as executor_module
+from beamparticle.campaigns.executor import RealizationExecutor
+from beamparticle.campaigns.realization import Realization, RealizationOutcome
+
+
+@dataclass(frozen=True)
+class Drying:
+    """Stands for a DryingInput: a key and where its archive goes."""
+
+    key: str
+
+    def path(self, directory) -> Path:
+        return Path(directory) / f"drying-{self.key}.npz"
+
+
+class DoneFuture:
+    def __init__(self, value):
+        self._value = value
+
+    def result(self):
+        return self._value
+
+    def release(self):
+        pass
+
+
+class RecordingClient:
+    """Runs each task at once and records its name and dask priority, in order."""
+
+    def __init__(self):
+        self.submitted = []
+
+    def nthreads(self):
+        return {"worker": 1}
+
+    def submit(self, function, *arguments, key, pure, priority=0):
+        self.submitted.append((key.rsplit("-", 1)[0], priority))
+        return DoneFuture(function(*arguments))
+
+
+def realization(tmp_path, model, case, seed, drying=None):
+    group = f"cases/{case}/{model}"
+    return Realization(
+        group, case, model, seed, None, False, tmp_path / group / f"seed-{seed}", drying
+    )
+
+
+@pytest.fixture
+def client(monkeypatch):
+    seconds = {"lattice": 2.0, "continuum": 300.0}
+
+    def fake_run(realization, shared, *after):
+        return RealizationOutcome(realization, "computed", seconds=seconds[realization.model])
+
+    monkeypatch.setattr(executor_module, "run_realization", fake_run)
+    monkeypatch.setattr(executor_module, "compute_drying", lambda drying, shared: None)
+    monkeypatch.setattr(distributed, "as_completed", lambda futures: list(futures))
+    return RecordingClient()
+
+
+def test_longest_realizations_are_given_the_highest_priority(client, tmp_path):
+    executor = RealizationExecutor(client, tmp_path / "shared")
+    dried = Drying("abc")
+    first = [realization(tmp_path, "lattice", "unnotched", 1)]
+    first.append(realization(tmp_path, "continuum", "unnotched", 1))
+    outcomes = executor.run(first, description="calibration")
+    assert [o.realization for o in outcomes] == first
+    # nothing measured yet: every task has the default priority
+    assert [p for _, p in client.submitted] == [0, 0]
+    client.submitted.clear()
+    batch = [
+        realization(tmp_path, "lattice", "notched", 1),
+        realization(tmp_path, "lattice", "dried", 1, dried),
+        realization(tmp_path, "lattice", "dried", 2, dried),
+        realization(tmp_path, "continuum", "notched", 1),
+        realization(tmp_path, "continuum", "dried", 1, dried),
+    ]
+    outcomes = executor.run(batch, description="cases")
+    assert [o.realization for o in outcomes] == batch  # the outcomes in the order given
+    assert client.submitted == [
+        ("drying-abc", 301),  # the drying before all that wait for it
+        ("cases/dried/lattice/seed-1", 2),
+        ("cases/dried/lattice/seed-2", 2),
+        ("cases/dried/continuum/seed-1", 300),
+        ("cases/notched/lattice/seed-1", 2),
+        ("cases/notched/continuum/seed-1", 300),
+    ]
