@@ -145,12 +145,17 @@ class Event:
     failure index (``strain_term`` ``(<eps>+/eps_cr)^p``, ``rotation_term``
     ``(|dtheta|/theta_cr)^q``) and its mechanical axial strain ``beam_strain``
     (positive in tension; NaN for other events); the energies (J) are totals since the
-    start of the run. ``stable`` is False for a break whose beam is above its strength
-    (``P > 1``: inside an avalanche, or at the start of a stage): the test passes
-    through that state at a fixed load but could not hold it. The first break of an
-    avalanche reached by loading (its beam just at ``P = 1``) and the ``settled`` state
-    where an avalanche ends are stable, as are all other events; the curve of a test
-    and its peak are those of the stable events.
+    start of the run. The released energy is split by the mechanism that gave it up:
+    ``released_softening`` at the teeth of softening beams (saw-tooth law),
+    ``released_contact`` at contact switches outside cascades (a point that slips or
+    opens and lets the state run to another equilibrium), and ``released_removal`` the
+    rest, at the removal of beams (every break of a brittle lattice); the three add up
+    to ``released_energy`` (to round-off). ``stable`` is False for a break whose beam
+    is above its strength (``P > 1``: inside an avalanche, or at the start of a stage):
+    the test passes through that state at a fixed load but could not hold it. The first
+    break of an avalanche reached by loading (its beam just at ``P = 1``) and the
+    ``settled`` state where an avalanche ends are stable, as are all other events; the
+    curve of a test and its peak are those of the stable events.
     """
 
     stage: str = _column("stage")
@@ -168,6 +173,9 @@ class Event:
     work_eigenstrain: float = _column("work_eigenstrain_J")
     stored_energy: float = _column("stored_energy_J")
     released_energy: float = _column("released_energy_J")
+    released_softening: float = _column("released_energy_softening_J")
+    released_removal: float = _column("released_energy_removal_J")
+    released_contact: float = _column("released_energy_contact_switches_J")
     friction_dissipation: float = _column("friction_dissipation_J")
     creep_dissipation: float = _column("creep_dissipation_J")
     stable: bool = _column("stable")
@@ -191,8 +199,8 @@ class FractureResult:
 
     Event arrays: one per field of :class:`Event` (``stage``, ``kind``, ``load``,
     ``displacement``, ``force``, ``reaction``, ``n_broken``, ``beam`` and its
-    ``strain_term``, ``rotation_term``, ``beam_strain``, the energies in J, and
-    ``stable``). Final
+    ``strain_term``, ``rotation_term``, ``beam_strain``, the energies in J (the
+    released energy also by mechanism), and ``stable``). Final
     state: ``intact`` (m,), ``displacement_field`` (N,), ``contact_status`` (2 m,: -1
     for no contact, else OPEN, STICK, SLIP, of each facet point), ``broken_order`` with
     the stage of each break, ``stop_reason`` (a
@@ -222,6 +230,9 @@ class FractureResult:
     work_eigenstrain: np.ndarray
     stored_energy: np.ndarray
     released_energy: np.ndarray
+    released_softening: np.ndarray
+    released_removal: np.ndarray
+    released_contact: np.ndarray
     friction_dissipation: np.ndarray
     creep_dissipation: np.ndarray
     stable: np.ndarray

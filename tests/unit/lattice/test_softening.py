@@ -91,3 +91,23 @@ def test_one_beam_in_tension_follows_its_teeth_and_dissipates_gf_times_its_facet
         rel=1e-9,
     )
     assert result.energy_balance_error < 1e-9
+
+
+def test_events_split_the_released_energy_by_mechanism():
+    _, table, result = pulled_beam(10)
+    # each event's running totals: softening at the teeth, removal at the last break
+    np.testing.assert_allclose(
+        result.released_softening + result.released_removal + result.released_contact,
+        result.released_energy,
+        rtol=1e-12,
+        atol=1e-18,
+    )
+    assert result.released_softening[-1] == result.softening_released_energy
+    assert result.released_contact[-1] == result.contact_released_energy
+    soften = np.flatnonzero(result.kind == "soften")
+    # nothing is removed before the beam breaks, and the teeth release nothing after it
+    np.testing.assert_allclose(result.released_removal[: soften[-1] + 1], 0.0, atol=1e-18)
+    assert result.released_removal[-1] > 0
+    assert result.released_softening[-1] == result.released_softening[soften[-1] + 1]
+    # released energy grows tooth by tooth
+    assert np.all(np.diff(result.released_softening[soften]) > 0)
