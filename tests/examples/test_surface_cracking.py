@@ -8,6 +8,7 @@ import json
 import numpy as np
 import pytest
 
+from beamparticle.io.tables import read_csv
 from tests.cli_helpers import EXAMPLES, beamparticle, beamparticle_in_process
 
 EXAMPLE = EXAMPLES / "surface_cracking.toml"
@@ -154,3 +155,14 @@ def test_restraints_as_cases_of_a_campaign_average_the_crack_statistics(tmp_path
         assert case["drying_cracks"][key] == pytest.approx(np.mean(values))
     bonded, wall = (next(c for c in cases if c["case"] == name) for name in ("bonded", "wall"))
     assert bonded["drying_cracks"][key] > wall["drying_cracks"][key] > 0
+    # the statistics against time: at each output time the mean of the realizations'
+    table = read_csv(out / "statistics_vs_time.csv")
+    assert (out / "statistics_vs_time.png").exists()
+    for case in ("bonded", "wall"):
+        runs = sorted((out / "cases" / case / "lattice").glob("seed-*/statistics_vs_time.csv"))
+        tables = [read_csv(run) for run in runs]
+        rows = (table["case"] == case) & (table["statistic"] == "crack_length_per_area_m_per_m2")
+        np.testing.assert_array_equal(table["time_s"][rows], tables[0]["time_s"])
+        expected = np.mean([t["crack_length_per_area_m_per_m2"] for t in tables], axis=0)
+        np.testing.assert_allclose(table["mean"][rows], expected, rtol=1e-12)
+        assert np.all(table["n"][rows] == 2)

@@ -4,8 +4,9 @@
 of the campaign file, then models, then seeds in increasing order) into
 :class:`CaseStatistics`: the figures of each realization, their estimates
 (:mod:`beamparticle.campaigns.statistics`), the per-seed ratio to the reference case of
-the same model, the mean curve (:func:`~beamparticle.campaigns.curves.mean_curve`) and
-the means of the drying-crack statistics. The order is fixed and every sum is exact
+the same model, the mean curve (:func:`~beamparticle.campaigns.curves.mean_curve`), the
+means of the drying-crack statistics and, for a study that writes statistics against
+time, their estimates at each output time. The order is fixed and every sum is exact
 (``math.fsum``), so the same realizations give the same bits whatever ran them.
 """
 
@@ -16,12 +17,31 @@ from collections import Counter
 from dataclasses import dataclass
 from functools import cached_property
 
+import numpy as np
+
 from beamparticle.campaigns.curves import MeanCurve, mean_curve
 from beamparticle.campaigns.quantities import RealizationFigures, read_realization
 from beamparticle.campaigns.realization import RealizationOutcome
 from beamparticle.campaigns.statistics import Estimate, estimate, paired_ratio
 
-__all__ = ["CaseStatistics", "CampaignStatistics", "aggregate"]
+__all__ = ["CaseStatistics", "CampaignStatistics", "TimeEstimates", "aggregate"]
+
+
+@dataclass(frozen=True)
+class TimeEstimates:
+    """The statistics against time of a case: their estimates at each output time.
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        The output times (s) of any realization, increasing.
+    estimates : dict
+        Statistic -> one :class:`~beamparticle.campaigns.statistics.Estimate` per time,
+        over the realizations with a finite value at that time.
+    """
+
+    time: np.ndarray
+    estimates: dict[str, tuple[Estimate, ...]]
 
 
 @dataclass(frozen=True)
@@ -80,6 +100,27 @@ class CaseStatistics:
             finite = [v for v in values if math.isfinite(v)]
             means[name] = math.fsum(finite) / len(finite) if finite else math.nan
         return means
+
+    @cached_property
+    def time_statistics(self) -> TimeEstimates | None:
+        """The estimates of the statistics against time (None if no run has any)."""
+        series = [f.time_statistics for f in self.figures if f.time_statistics is not None]
+        if not series:
+            return None
+        times = np.unique(np.concatenate([s.time for s in series]))
+        names = list(dict.fromkeys(name for s in series for name in s.values))
+        estimates = {}
+        for name in names:
+            per_time = []
+            for time in times:
+                values = [
+                    s.values[name][s.time == time][0]
+                    for s in series
+                    if name in s.values and np.any(s.time == time)
+                ]
+                per_time.append(estimate(values))
+            estimates[name] = tuple(per_time)
+        return TimeEstimates(times, estimates)
 
     @property
     def first_seed(self) -> int | None:

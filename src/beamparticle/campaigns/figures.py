@@ -4,7 +4,9 @@
 length, :mod:`beamparticle.campaigns.curves`) with a band of one standard deviation of
 the force, drawn where at least half of the case's curves still run. ``peaks.png``: one
 panel per model, the peak force of every realization of each case (dots) and their
-mean with its 95 % interval.
+mean with its 95 % interval. ``statistics_vs_time.png`` (studies that write statistics
+against time, the surface cracking test): one panel per statistic, the mean of each case
+x model at each output time with its 95 % interval as a band.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ import numpy as np
 from beamparticle.campaigns.aggregate import CampaignStatistics
 from beamparticle.io.figures import new_figure, save_figure
 
-__all__ = ["plot_mean_curves", "plot_peaks"]
+__all__ = ["plot_mean_curves", "plot_peaks", "plot_time_statistics"]
 
 
 def _panels(statistics: CampaignStatistics, height: float):
@@ -81,5 +83,46 @@ def plot_peaks(statistics: CampaignStatistics, path: Path) -> Path:
         axes.set_ylabel("peak force (kN)")
         axes.set_title(f"{model}: peak of each realization, mean and 95 % interval")
         axes.grid(alpha=0.3, axis="y")
+    figure.tight_layout()
+    return save_figure(figure, path)
+
+
+def plot_time_statistics(statistics: CampaignStatistics, path: Path) -> Path | None:
+    """Draw ``statistics_vs_time.png`` (time in days) into `path`; None if nothing to draw."""
+    rows = [row for row in statistics.rows if row.time_statistics is not None]
+    names = list(dict.fromkeys(n for row in rows for n in row.time_statistics.estimates))
+    if not names:
+        return None
+    columns = 2 if len(names) > 1 else 1
+    lines = -(-len(names) // columns)
+    figure, axes = new_figure(
+        5.2 * columns, 2.8 * lines, nrows=lines, ncols=columns, squeeze=False
+    )
+    panels = dict(zip(names, axes.ravel(), strict=False))
+    label_model = len(statistics.models) > 1
+    for row in rows:
+        series = row.time_statistics
+        days = series.time / 86400.0
+        label = f"{row.case} ({row.model})" if label_model else row.case
+        for name, estimates in series.estimates.items():
+            mean = np.array([e.mean for e in estimates])
+            low = np.array([e.interval_or_value()[0] for e in estimates])
+            high = np.array([e.interval_or_value()[1] for e in estimates])
+            (line,) = panels[name].plot(days, mean, "o-", ms=3, lw=1.2, label=label)
+            shown = np.isfinite(low) & np.isfinite(high)
+            if shown.any():
+                panels[name].fill_between(
+                    days[shown], low[shown], high[shown], color=line.get_color(), alpha=0.2, lw=0
+                )
+    for name, panel in panels.items():
+        panel.set_title(name, fontsize=9)
+        panel.set_xlabel("drying time (days)")
+        panel.grid(alpha=0.3)
+    first = panels[names[0]]
+    if first.lines:
+        first.legend(fontsize=7)
+    for panel in axes.ravel()[len(names) :]:
+        panel.set_visible(False)
+    figure.suptitle("means over the realizations, band: 95 % interval", fontsize=10)
     figure.tight_layout()
     return save_figure(figure, path)

@@ -20,6 +20,12 @@ renamed over it (a campaign killed while writing leaves the earlier version):
     ``force_std_N``.
 ``failures.csv``
     ``case``, ``model``, ``seed``, ``error`` of every failed realization.
+``statistics_vs_time.csv``
+    only for studies that write statistics against time (the surface cracking test):
+    one row per case x model x output time x statistic, ``case``, ``model``,
+    ``time_s``, ``statistic`` (a column of the runs' ``statistics_vs_time.csv``),
+    ``n``, ``mean``, ``std``, ``low``, ``high`` (95 % t interval of the mean, over the
+    realizations with a finite value at that time).
 ``patterns/<case>-<model>.png``
     the crack pattern (lattice) or damage map (continuum) of the first successful seed.
 ``summary.json``
@@ -49,6 +55,7 @@ __all__ = [
     "write_atomically",
     "case_columns",
     "curve_columns",
+    "time_statistics_columns",
     "write_tables",
     "write_patterns",
     "summary_data",
@@ -131,6 +138,28 @@ def curve_columns(statistics: CampaignStatistics) -> dict[str, np.ndarray]:
     return {name: np.asarray(values, dtype=object) for name, values in columns.items()}
 
 
+def time_statistics_columns(statistics: CampaignStatistics) -> dict[str, np.ndarray] | None:
+    """The columns of ``statistics_vs_time.csv`` (None if no case has any)."""
+    names = ("case", "model", "time_s", "statistic", "n", "mean", "std", "low", "high")
+    columns: dict[str, list] = {name: [] for name in names}
+    for row in statistics.rows:
+        series = row.time_statistics
+        if series is None:
+            continue
+        for k, time in enumerate(series.time):
+            for statistic, estimates in series.estimates.items():
+                value = estimates[k]
+                columns["case"].append(row.case)
+                columns["model"].append(row.model)
+                columns["time_s"].append(float(time))
+                columns["statistic"].append(statistic)
+                for name in ("n", "mean", "std", "low", "high"):
+                    columns[name].append(getattr(value, name))
+    if not columns["case"]:
+        return None
+    return {name: np.asarray(values, dtype=object) for name, values in columns.items()}
+
+
 def failure_columns(failures: list[RealizationOutcome]) -> dict[str, np.ndarray]:
     """The columns of ``failures.csv``, in the order of the cases and seeds."""
     return {
@@ -144,12 +173,17 @@ def failure_columns(failures: list[RealizationOutcome]) -> dict[str, np.ndarray]
 def write_tables(
     out: Path, statistics: CampaignStatistics, failures: list[RealizationOutcome]
 ) -> None:
-    """Write ``cases.csv``, ``mean_curves.csv`` and ``failures.csv`` into `out`."""
-    for name, columns in (
+    """Write ``cases.csv``, ``mean_curves.csv``, ``failures.csv`` and, if any case has
+    statistics against time, ``statistics_vs_time.csv`` into `out`."""
+    tables = [
         ("cases.csv", case_columns(statistics)),
         ("mean_curves.csv", curve_columns(statistics)),
         ("failures.csv", failure_columns(failures)),
-    ):
+    ]
+    over_time = time_statistics_columns(statistics)
+    if over_time is not None:
+        tables.append(("statistics_vs_time.csv", over_time))
+    for name, columns in tables:
         write_atomically(out / name, lambda path, columns=columns: write_csv(path, columns))
 
 

@@ -4,7 +4,8 @@ A realization is one ordinary study run; :class:`RealizationFigures` holds what 
 aggregation, the calibration and the report use of it: the peak force and the
 displacement at the peak (from the study's summary), the work to the end of the curve
 and the ductility (from its ``force_displacement.csv``), the stop reason and the
-drying-crack statistics of the bending diagnostics. :data:`QUANTITIES` names the
+drying-crack statistics of the bending diagnostics, and the statistics against time of
+a study that writes them (``statistics_vs_time.csv``). :data:`QUANTITIES` names the
 figures a campaign file may refer to (calibration targets, report statements), with
 their units.
 """
@@ -21,7 +22,14 @@ import numpy as np
 from beamparticle.campaigns.curves import Curve
 from beamparticle.io.tables import read_csv
 
-__all__ = ["Quantity", "QUANTITIES", "RealizationFigures", "read_realization"]
+__all__ = [
+    "Quantity",
+    "QUANTITIES",
+    "RealizationFigures",
+    "TimeSeries",
+    "TIME_STATISTICS_FILE",
+    "read_realization",
+]
 
 
 @dataclass(frozen=True)
@@ -43,6 +51,28 @@ QUANTITIES: dict[str, Quantity] = {
 
 #: summary key prefix of the drying-crack statistics of the bending studies
 DRYING_CRACKS_PREFIX = "drying_cracks_"
+
+#: the table of statistics against time a study may write (the surface cracking test),
+#: and its column of times (s)
+TIME_STATISTICS_FILE = "statistics_vs_time.csv"
+TIME_COLUMN = "time_s"
+
+
+@dataclass(frozen=True)
+class TimeSeries:
+    """Statistics of a run at its output times.
+
+    Attributes
+    ----------
+    time : numpy.ndarray
+        The output times (s).
+    values : dict
+        Column name of ``statistics_vs_time.csv`` -> its values (one per time), in the
+        order of the file.
+    """
+
+    time: np.ndarray
+    values: dict[str, np.ndarray]
 
 
 @dataclass(frozen=True)
@@ -68,6 +98,8 @@ class RealizationFigures:
         The force-displacement curve.
     drying_cracks : dict
         The summary's ``drying_cracks_<face>_<statistic>`` values (empty without drying).
+    time_statistics : TimeSeries or None
+        Its ``statistics_vs_time.csv`` (None if the study writes none).
     """
 
     seed: int
@@ -78,6 +110,7 @@ class RealizationFigures:
     stop_reason: str
     curve: Curve
     drying_cracks: dict[str, float] = field(default_factory=dict)
+    time_statistics: TimeSeries | None = None
 
     def value(self, quantity: str) -> float:
         """Return the figure named `quantity` (a key of :data:`QUANTITIES`)."""
@@ -96,6 +129,14 @@ def _read_curve(path: Path) -> Curve:
         return Curve(np.empty(0), np.empty(0))
     table = read_csv(path)
     return Curve(np.asarray(table["displacement_m"], float), np.asarray(table["force_N"], float))
+
+
+def _read_time_statistics(path: Path) -> TimeSeries | None:
+    if not path.exists():
+        return None
+    table = read_csv(path)
+    time = np.asarray(table.pop(TIME_COLUMN), float)
+    return TimeSeries(time, {name: np.asarray(column, float) for name, column in table.items()})
 
 
 def read_realization(directory: str | Path, seed: int) -> RealizationFigures:
@@ -118,4 +159,5 @@ def read_realization(directory: str | Path, seed: int) -> RealizationFigures:
             for key, value in results.items()
             if key.startswith(DRYING_CRACKS_PREFIX)
         },
+        time_statistics=_read_time_statistics(directory / TIME_STATISTICS_FILE),
     )

@@ -23,7 +23,7 @@ from beamparticle.campaigns.aggregate import CampaignStatistics, aggregate
 from beamparticle.campaigns.calibration import ModelCalibration, calibrate, write_calibration
 from beamparticle.campaigns.cluster import campaign_client
 from beamparticle.campaigns.executor import GroupOutcome, RealizationExecutor
-from beamparticle.campaigns.figures import plot_mean_curves, plot_peaks
+from beamparticle.campaigns.figures import plot_mean_curves, plot_peaks, plot_time_statistics
 from beamparticle.campaigns.outputs import (
     summary_data,
     write_atomically,
@@ -127,6 +127,10 @@ def _write_outputs(campaign: Campaign, out: Path, statistics, calibrations, fail
     write_tables(out, statistics, failures)
     write_atomically(out / "mean_curves.png", lambda path: plot_mean_curves(statistics, path))
     write_atomically(out / "peaks.png", lambda path: plot_peaks(statistics, path))
+    if any(row.time_statistics is not None for row in statistics.rows):
+        write_atomically(
+            out / "statistics_vs_time.png", lambda path: plot_time_statistics(statistics, path)
+        )
     patterns = write_patterns(out, statistics)
     data = summary_data(statistics, calibrations, source=source, quick=campaign.quick, seeds=seeds)
     write_summary(out, data)

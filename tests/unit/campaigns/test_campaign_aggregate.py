@@ -107,3 +107,32 @@ def test_value_verdict_is_consistent_only_inside_the_interval(statistics):
     assert check_statement(inside, statistics)[0].holds
     (result,) = check_statement(outside, statistics)
     assert not result.holds and result.verdict.startswith("not reproduced: ours 4 kN [")
+
+
+def test_statistics_against_time_by_hand(tmp_path):
+    from beamparticle.campaigns.outputs import time_statistics_columns
+
+    days = [86400.0, 604800.0]
+    outcomes = []
+    for seed, regions, radius in ((1, [0.0, 4.0], [np.nan, 2e-3]), (2, [1.0, 8.0], [1e-3, 4e-3])):
+        outcome = fake_run(tmp_path / f"s{seed}", seed, 0.0, 0.0)
+        write_csv(
+            tmp_path / f"s{seed}" / "statistics_vs_time.csv",
+            {"time_s": days, "n_regions": regions, "mean_equivalent_radius_m": radius},
+        )
+        outcomes.append(outcome)
+    plain = [fake_run(tmp_path / "plain", 1, 1.0, 1e-4)]  # a case without: no rows
+    statistics = aggregate([("skin", "m", outcomes), ("plain", "m", plain)], "skin")
+    table = time_statistics_columns(statistics)
+    assert set(table["case"]) == {"skin"}
+    keys = zip(table["time_s"], table["statistic"], strict=True)
+    rows = {key: k for k, key in enumerate(keys)}
+    week = rows[(604800.0, "n_regions")]
+    assert table["n"][week] == 2 and table["mean"][week] == 6.0
+    half = 12.706205 * math.sqrt(8.0) / math.sqrt(2)  # t at 0.975, 1 dof; std sqrt(8)
+    assert table["high"][week] == pytest.approx(6.0 + half, rel=1e-6)
+    # a radius not yet defined on one seed (no closed cell): the other alone counts
+    day = rows[(86400.0, "mean_equivalent_radius_m")]
+    assert table["n"][day] == 1 and table["mean"][day] == 1e-3
+    assert math.isnan(table["low"][day])
+    assert time_statistics_columns(aggregate([("plain", "m", plain)], "plain")) is None
