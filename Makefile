@@ -43,9 +43,10 @@ demo: setup
 	$(BIN)/beamparticle run examples/demo.toml --out $(DEMO_OUT) --overwrite
 	@echo "demo results are in $(DEMO_OUT)/ (summary.json, CSV, PNG, VTU)"
 
-# Fast suite (a few minutes); slow verification tests run with `make test-all`.
+# Fast suite (a few minutes, spread over the cores, a test file per worker); slow
+# verification tests run with `make test-all`.
 test: setup
-	$(BIN)/python -m pytest -q -m "not slow"
+	$(BIN)/python -m pytest -q -m "not slow" -n auto --dist loadfile
 
 test-all: setup
 	$(BIN)/python -m pytest -q
