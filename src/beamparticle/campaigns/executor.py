@@ -10,8 +10,7 @@ The longest tasks go first, so that none is left to run alone at the end: each t
 dask priority is the mean wall time of the realizations of its model computed so far
 (the calibration's tell the cases'), and within a batch the realizations that read a
 drying (their shrinkage stage makes them the longest) are submitted first, after the
-dryings they wait for. The order
-changes when a realization runs, never what it gives.
+dryings they wait for. The order changes when a realization runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
 over.
