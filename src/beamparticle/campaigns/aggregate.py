@@ -105,10 +105,10 @@ class CaseStatistics:
     def time_statistics(self) -> TimeEstimates | None:
         """The estimates of the statistics against time (None if no run has any)."""
         series = [f.time_statistics for f in self.figures if f.time_statistics is not None]
-        if not series:
+        names = list(dict.fromkeys(name for s in series for name in s.values))
+        if not names:
             return None
         times = np.unique(np.concatenate([s.time for s in series]))
-        names = list(dict.fromkeys(name for s in series for name in s.values))
         estimates = {}
         for name in names:
             per_time = []

@@ -87,12 +87,11 @@ def plot_peaks(statistics: CampaignStatistics, path: Path) -> Path:
     return save_figure(figure, path)
 
 
-def plot_time_statistics(statistics: CampaignStatistics, path: Path) -> Path | None:
-    """Draw ``statistics_vs_time.png`` (time in days) into `path`; None if nothing to draw."""
+def plot_time_statistics(statistics: CampaignStatistics, path: Path) -> Path:
+    """Draw ``statistics_vs_time.png`` (time in days) into `path`: some case must have
+    statistics against time."""
     rows = [row for row in statistics.rows if row.time_statistics is not None]
     names = list(dict.fromkeys(n for row in rows for n in row.time_statistics.estimates))
-    if not names:
-        return None
     columns = 2 if len(names) > 1 else 1
     lines = -(-len(names) // columns)
     figure, axes = new_figure(

@@ -45,6 +45,7 @@ __all__ = [
     "equivalent_strain",
     "damage_function",
     "damage_function_derivative",
+    "damage_and_slope",
     "tension_peak_strain",
     "scaled_tension_damage",
     "damage_weights",
@@ -243,27 +244,17 @@ def damage_function(kappa, threshold: float, a, b) -> np.ndarray:
     Zero for ``kappa <= kappa_0``, clipped to [0, 1] (with ``A_c > 1`` the formula
     exceeds 1 at large ``kappa``). `a`, `b` may be arrays broadcast with `kappa`.
     """
-    kappa = np.asarray(kappa, dtype=float)
-    excess = np.maximum(kappa - threshold, 0.0)
-    value = 1.0 - (1.0 - a) * threshold / np.maximum(kappa, threshold) - a * np.exp(-b * excess)
-    return np.clip(value, 0.0, 1.0)
+    return damage_and_slope(kappa, threshold, a, b)[0]
 
 
 def damage_function_derivative(kappa, threshold: float, a, b) -> np.ndarray:
     """Return ``dD/dkappa`` of :func:`damage_function` (zero where D is at 0 or 1)."""
+    return damage_and_slope(kappa, threshold, a, b)[1]
+
+
+def damage_and_slope(kappa, threshold: float, a, b) -> tuple[np.ndarray, np.ndarray]:
+    """Return :func:`damage_function` and its derivative, the exponential computed once."""
     kappa = np.asarray(kappa, dtype=float)
-    excess = kappa - threshold
-    safe_kappa = np.maximum(kappa, threshold)
-    slope = (1.0 - a) * threshold / safe_kappa**2 + a * b * np.exp(-b * np.maximum(excess, 0.0))
-    value = damage_function(kappa, threshold, a, b)
-    return np.where((excess > 0) & (value > 0) & (value < 1), slope, 0.0)
-
-
-def _damage_and_slope(kappa, threshold: float, a, b) -> tuple[np.ndarray, np.ndarray]:
-    """Return :func:`damage_function` and :func:`damage_function_derivative` at once.
-
-    The same expressions, with the exponential computed once (the same bits).
-    """
     excess = kappa - threshold
     safe_kappa = np.maximum(kappa, threshold)
     decay = np.exp(-b * np.maximum(excess, 0.0))
@@ -393,8 +384,7 @@ def scaled_tension_damage(
     """
     kappa = np.asarray(kappa, dtype=float)
     scale = np.broadcast_to(np.asarray(scale, dtype=float), kappa.shape)
-    damage = damage_function(kappa, threshold, a, b)
-    slope = damage_function_derivative(kappa, threshold, a, b)
+    damage, slope = damage_and_slope(kappa, threshold, a, b)
     peak = tension_peak_strain(threshold, b)
     stretched = (scale != 1.0) & (kappa > peak)
     if not stretched.any():
@@ -411,7 +401,7 @@ def scaled_tension_damage(
     active = np.arange(target.size)
     for _ in range(100):
         ref, s_a, target_a = reference[active], s[active], target[active]
-        d_ref, d_ref_slope = _damage_and_slope(ref, threshold, a, b)
+        d_ref, d_ref_slope = damage_and_slope(ref, threshold, a, b)
         if hardens:
             residual = ref + (s_a - 1.0) * (ref * d_ref - peak_inelastic) - target_a
         else:
@@ -428,7 +418,7 @@ def scaled_tension_damage(
         # Keep the iterate inside the bracket (bisection when Newton leaves it).
         inside = (newton >= low_a) & (newton <= high_a)
         reference[active] = np.where(inside, newton, 0.5 * (low_a + high_a))
-    d_ref, d_ref_slope = _damage_and_slope(reference, threshold, a, b)
+    d_ref, d_ref_slope = damage_and_slope(reference, threshold, a, b)
     reference_rate = 1.0 / (1.0 + (s - 1.0) * (d_ref + reference * d_ref_slope))
     if hardens:
         value = (s * d_ref * reference - (s - 1.0) * peak_inelastic) / target
