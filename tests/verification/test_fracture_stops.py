@@ -2,10 +2,12 @@
 
 import numpy as np
 
+from beamparticle.lattice import fracture
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver, Stage
 from beamparticle.lattice.model import dof
+from beamparticle.lattice.springs import Foundation
 from beamparticle.stopping import StopReason
 from tests.fracture_helpers import small_lattice, tension_stage
 
@@ -61,3 +63,48 @@ def test_event_limit():
     ).run([tension_stage(lattice, 2e-5)])
     assert result.stop_reason == StopReason.MAX_EVENTS
     assert len(result.force) == 10
+
+
+def test_a_part_held_only_by_a_soft_spring_is_a_free_motion_not_a_state(monkeypatch):
+    """As the first test, but the right face also hangs on soft vertical springs (1 N/m a
+    cell, far above the pivot test) and the cells weigh 10 mN: once cracked through, the
+    right part would sag 8 cm under its weight. No small-displacement state moves a cell
+    by the specimen's depth: the run stops there, naming the part, as for a free
+    motion."""
+    lattice = small_lattice(length=0.016, height=0.008, cell_size=0.001, seed=2)
+    left, right = lattice.face_cells("left"), lattice.face_cells("right")
+    prescribed = np.r_[dof(left, "ux"), dof(right, "ux"), dof(left[:1], "uy")]
+    rate = np.r_[np.zeros(len(left)), np.ones(len(right)), 0.0]
+    force = np.zeros(lattice.n_dofs)
+    force[dof(right, "ux")] = 1.0
+    weight = np.zeros(lattice.n_dofs)
+    weight[dof(np.arange(lattice.n_cells), "uy")] = -0.01
+    stages = [
+        Stage("weight", prescribed, 0.0, body_rate=1.0, end=1.0),
+        Stage("tension", prescribed, rate, end=2e-5, force_measure=force),
+    ]
+
+    def run():
+        return FractureSolver(
+            lattice,
+            CRITERION,
+            ContactLaw(0.3),
+            foundation=Foundation(dof(right, "uy"), 1.0),
+            body_force=weight,
+        ).run(stages)
+
+    result = run()
+    assert result.stop_reason == StopReason.NO_LOAD_PATH
+    assert "nearly (a state moved it further than the lattice's smallest side)" in (
+        result.stop_detail
+    )
+    assert "1 piece(s)" in result.stop_detail and "it can move freely" in result.stop_detail
+    assert result.force.max() > 0 and len(result.broken_order) > 10
+    assert np.abs(result.displacement_field[dof(right, "uy")]).max() < 0.008
+    # without the bound, the sagging part is taken for a state: beams break in it until
+    # a small fragment comes loose, and the test ends on a false "mechanism"
+    monkeypatch.setattr(fracture, "_NEAR_MECHANISM_DISPLACEMENT", np.inf)
+    unbounded = run()
+    assert unbounded.stop_reason == StopReason.MECHANISM
+    assert "a part of the specimen broke free" in unbounded.stop_detail
+    assert unbounded.load[-1] == result.load[-1] and len(unbounded.kind) > len(result.kind)

@@ -47,6 +47,7 @@ from beamparticle.lattice.beam import ROTATION_PER_ANTISYMMETRIC_MODE
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.free_parts import FreeParts
+from beamparticle.lattice.mechanisms import runaway_motion
 from beamparticle.lattice.model import cell_dofs, extra_dofs
 from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import SpringNetwork
@@ -88,6 +89,9 @@ _CYCLE_RETURNS = _MAX_FLIPS
 _TENSION_FIRST_ITERATIONS = 50
 #: a breaking beam whose failure index exceeds 1 by less than this is at its strength
 _AT_STRENGTH = 1e-9
+#: a solved state that moves a cell by more than this fraction of the lattice's
+#: smallest side is taken for a free motion (see `FractureSolver._bounded`)
+_NEAR_MECHANISM_DISPLACEMENT = 1.0
 
 
 @dataclass(frozen=True)
@@ -231,6 +235,9 @@ class FractureSolver:
         self._pending_release = None
         self._load_path_watch = LoadPathWatch(self.network, self.backend)
         self._initial_rate = 0.0
+        x0, y0, x1, y1 = lattice.specimen.bounds
+        #: no cell of a state moves further than this (m, see `_bounded`)
+        self._displacement_bound = _NEAR_MECHANISM_DISPLACEMENT * min(x1 - x0, y1 - y0)
         # the hinges: (extra body, its position in the foundation's DOFs)
         self._hinges: list[tuple[int, int]] = []
         if foundation is not None:
@@ -635,7 +642,9 @@ class FractureSolver:
             if change is None:
                 return system.complete(lam)
             change()
-            return system.solve_complete() if complete else system.solve_at(lam)
+            return self._bounded(
+                system.solve_complete() if complete else system.solve_at(lam), lam
+            )
         except SingularMatrixError as error:
             u = state.u(lam)
             eta = system.eta_start + lam * system.eta_rate
@@ -648,6 +657,27 @@ class FractureSolver:
                 # state gave up re-equilibrating (in a cascade, the cascade counts it)
                 self.released += energy - self.network.stored_energy(solved.forces(lam))
             return solved
+
+    def _bounded(self, state: State, lam: float) -> State:
+        """Return `state`, or raise :class:`RunawayMotionError` if at `lam` it moves a cell
+        further than the lattice's smallest side beyond the largest prescribed
+        displacement (:func:`runaway_motion`): a free motion, handled as one
+        (:meth:`_guarded`).
+
+        It checks the states of one change (a break, one contact point switched), not
+        the trials of many points switched together, which the next switches correct:
+        on a beam broken through after 7 days of drying two such trials moved it by
+        3.1 m, and the switches after them found a consistent state. After a dried beam
+        broke through, the states of thousands of one-point switches moved its halves
+        by 1 to 17 m, held only by the hinge springs of the plates, before a pivot
+        flagged the free motion."""
+        u = state.u(lam)
+        prescribed = self._system.prescribed
+        driven = float(np.abs(u[prescribed]).max()) if prescribed.size else 0.0
+        error = runaway_motion(self.network, u, self._displacement_bound + driven)
+        if error is not None:
+            raise error
+        return state
 
     # ------------------------------------------------------------------ beams
     def _most_critical(self, state: State, lam: float) -> int | None:

@@ -27,7 +27,12 @@ import numpy as np
 
 from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.load_path import plate_footprint
-from beamparticle.lattice.mechanisms import Mechanism, NoLoadPathError, find_mechanisms
+from beamparticle.lattice.mechanisms import (
+    Mechanism,
+    NoLoadPathError,
+    RunawayMotionError,
+    find_mechanisms,
+)
 from beamparticle.lattice.model import cell_dofs, extra_dofs
 
 __all__ = ["FreeParts", "NEAR_MECHANISM_TOLERANCES"]
@@ -108,6 +113,10 @@ class FreeParts:
             # an ill-conditioned state: what can *nearly* move freely
             mechanisms = find_mechanisms(network, prescribed, rank_tolerance=tolerance)
             nearly = f", nearly (it is held to {tolerance:g} of its stiffness)"
+        if not mechanisms and isinstance(error, RunawayMotionError):
+            # a runaway state: its motion says what moved
+            mechanisms = [error.mechanism]
+            nearly = ", nearly (a state moved it further than the lattice's smallest side)"
         if not mechanisms:
             raise SingularMatrixError(
                 f"{error}, yet no part of the lattice, its contacts and supports can "

@@ -33,7 +33,14 @@ from scipy.sparse.csgraph import connected_components
 from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.contact import OPEN, STICK
 
-__all__ = ["Mechanism", "NoLoadPathError", "find_mechanisms", "intact_bodies"]
+__all__ = [
+    "Mechanism",
+    "NoLoadPathError",
+    "RunawayMotionError",
+    "find_mechanisms",
+    "intact_bodies",
+    "runaway_motion",
+]
 
 #: singular values below this fraction of the largest of a group are zero
 _RANK_TOLERANCE = 1e-9
@@ -47,6 +54,16 @@ class NoLoadPathError(SingularMatrixError):
     """A free motion that leaves nothing to carry the load: the loading plate, or the
     part of the specimen under it, can move freely (the beam broke through, or the
     plate let go of it for good)."""
+
+
+class RunawayMotionError(SingularMatrixError):
+    """A solved state that moves parts of the lattice further than a small-displacement
+    model allows (:func:`runaway_motion`): a free motion the factorisation's pivots did
+    not flag. ``mechanism`` holds what moved."""
+
+    def __init__(self, message: str, mechanism: Mechanism):
+        super().__init__(message)
+        self.mechanism = mechanism
 
 
 @dataclass(frozen=True)
@@ -208,3 +225,37 @@ def find_mechanisms(
         pieces = int(np.count_nonzero(moving < n_bodies))
         mechanisms.append(Mechanism(cells, extra, links, null.shape[1], pieces))
     return mechanisms
+
+
+def runaway_motion(network, u: np.ndarray, bound: float) -> RunawayMotionError | None:
+    """The error naming the parts that displacement `u` moves further than `bound` (m),
+    or None if no cell moves that far.
+
+    No state of a small-displacement model moves a cell by as much as the specimen's
+    smallest side (the bound the fracture solver uses). A state that does is a free
+    motion held only by what holds nothing to speak of, which the pivots of the
+    factorisation do not flag: the hinge springs of the plates (whose stiffness keeps
+    the pivots regular), nearly parallel contact directions, the non-symmetric coupling
+    of slipping points. What moves is the pieces (cells linked by intact beams) with a
+    cell beyond the bound, whole: a piece moves rigidly. The contact points closed on
+    them are counted as what holds them.
+    """
+    lattice = network.lattice
+    n = lattice.n_cells
+    translation = np.hypot(u[0 : 3 * n : 3], u[1 : 3 * n : 3])
+    far = translation > bound
+    if not far.any():
+        return None
+    _, body = intact_bodies(network)
+    moving = np.unique(body[far])
+    cells = np.flatnonzero(np.isin(body, moving))
+    c = network.contacts
+    cell_dofs = (3 * cells[:, None] + np.arange(3)).ravel()
+    links = int(np.count_nonzero(c.status[c.touching(cell_dofs)] != OPEN))
+    mechanism = Mechanism(cells, np.zeros(0, dtype=np.int64), links, 1, len(moving))
+    return RunawayMotionError(
+        f"a state moved a cell by {translation.max():.3g} m, more than {bound:.3g} m (the "
+        "lattice's smallest side): a free motion held only by the plates' hinge springs "
+        "or round-off",
+        mechanism,
+    )

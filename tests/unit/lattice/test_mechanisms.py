@@ -3,8 +3,16 @@
 import numpy as np
 import pytest
 
+from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
-from beamparticle.lattice.mechanisms import find_mechanisms, intact_bodies
+from beamparticle.lattice.free_parts import NEAR_MECHANISM_TOLERANCES, FreeParts
+from beamparticle.lattice.mechanisms import (
+    NoLoadPathError,
+    RunawayMotionError,
+    find_mechanisms,
+    intact_bodies,
+    runaway_motion,
+)
 from beamparticle.lattice.model import dof
 from beamparticle.lattice.springs import SpringNetwork
 from tests.fracture_helpers import small_lattice
@@ -97,3 +105,79 @@ def test_a_cell_tied_to_the_ground_is_no_mechanism(lattice):
     assert mechanism.freedoms == 1
     network.foundation = Foundation(np.arange(3 * cell, 3 * cell + 3), 1e6)
     assert find_mechanisms(network, held) == []
+
+
+def cut(lattice, x_cut):
+    """A network cut by a vertical crack at `x_cut` (m), every point on it sticking,
+    held at its left face; and the cells right of the crack."""
+    network = SpringNetwork(lattice, ContactLaw(0.3), lattice.n_dofs)
+    x = lattice.positions[lattice.beam_cells, 0]
+    network.remove_beams(
+        np.flatnonzero((x.min(axis=1) < x_cut) & (x.max(axis=1) >= x_cut)), contact=True
+    )
+    network.contacts.status[:] = STICK
+    assert intact_bodies(network)[0] == 2
+    left = lattice.face_cells("left")
+    held = np.r_[dof(left, "ux"), dof(left, "uy"), dof(left, "theta")]
+    return network, held, np.flatnonzero(lattice.positions[:, 0] >= x_cut)
+
+
+def test_a_state_moving_a_piece_beyond_the_bound_is_a_runaway_motion_of_the_piece(lattice):
+    network, _, right = cut(lattice, 0.01)
+    u = np.zeros(lattice.n_dofs)
+    u[dof(right, "uy")] = 0.009
+    assert runaway_motion(network, u, 0.01) is None
+    # one cell of the piece beyond the bound: the piece moves, whole
+    u[dof(right[:1], "uy")] = 0.02
+    error = runaway_motion(network, u, 0.01)
+    assert isinstance(error, RunawayMotionError)
+    assert "moved a cell by 0.02 m, more than 0.01 m" in str(error)
+    mechanism = error.mechanism
+    np.testing.assert_array_equal(mechanism.cells, right)
+    assert mechanism.pieces == 1 and mechanism.freedoms == 1
+    assert mechanism.extra_bodies.size == 0
+    # every point of the crack touches the piece and holds it; open points do not
+    assert mechanism.links == len(network.contacts) > 0
+    network.contacts.status[: len(network.contacts) // 2] = OPEN
+    assert runaway_motion(network, u, 0.01).mechanism.links == len(network.contacts) // 2
+    # both pieces beyond the bound: every cell, in two pieces
+    u[dof(np.setdiff1d(np.arange(lattice.n_cells), right), "ux")] = -0.03
+    mechanism = runaway_motion(network, u, 0.01).mechanism
+    assert mechanism.cells.size == lattice.n_cells and mechanism.pieces == 2
+
+
+def release(network, error, held, limit):
+    parts = FreeParts(network.lattice, (), max_fragment_fraction=limit)
+    removed = []
+    dofs = parts.release(network, error, held, 0.5, load_body=None, remove_contacts=removed.append)
+    return parts, dofs, removed
+
+
+def test_a_runaway_piece_no_pivot_flags_is_released_when_small_and_stops_the_run_if_not(
+    lattice,
+):
+    # a small piece at the right end, held by its sticking crack: no mechanism, even
+    # nearly; a state that moves it by 5 cm is taken for its free motion and releases it
+    network, held, right = cut(lattice, 0.019)
+    for tolerance in (1e-9, *NEAR_MECHANISM_TOLERANCES):
+        assert find_mechanisms(network, held, rank_tolerance=tolerance) == []
+    u = np.zeros(lattice.n_dofs)
+    u[dof(right, "uy")] = 0.05
+    error = runaway_motion(network, u, 0.01)
+    parts, dofs, removed = release(network, error, held, 0.2)
+    assert parts.cells == list(right) and parts.fragments == 1
+    np.testing.assert_array_equal(
+        dofs, np.sort(np.r_[dof(right, "ux"), dof(right, "uy"), dof(right, "theta")])
+    )
+    (positions,) = removed
+    assert positions.size == len(network.contacts)  # every point of the crack goes
+    # half the specimen: too large to release, the run stops with what moved
+    network, held, right = cut(lattice, 0.01)
+    u = np.zeros(lattice.n_dofs)
+    u[dof(right, "uy")] = 0.05
+    error = runaway_motion(network, u, 0.01)
+    with pytest.raises(NoLoadPathError, match=r"nearly \(a state moved it further"):
+        release(network, error, held, 0.2)
+    # without a runaway state, an unexplained singularity still says so
+    with pytest.raises(SingularMatrixError, match="ill-conditioned"):
+        release(network, SingularMatrixError("singular"), held, 0.2)
