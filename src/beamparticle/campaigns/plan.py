@@ -51,15 +51,17 @@ def realizations_of(
         base = with_updates(base, updates)
     quick = campaign.study_quick
     drying = drying_input_of(config_as_run(base, quick))
+    setup = campaign.model(model)
     realizations = []
-    for seed in campaign.model(model).seeds:
+    for k, seed in enumerate(setup.seeds):
+        files = {"output.files": "tables"} if k and setup.realization_files == "first" else {}
         realizations.append(
             Realization(
                 group=group,
                 case=case,
                 model=model,
                 seed=seed,
-                config=with_updates(base, {"seed": seed}),
+                config=with_updates(base, {"seed": seed, **files}),
                 quick=quick,
                 directory=out / group / f"seed-{seed}",
                 drying=drying,

@@ -57,11 +57,15 @@ class ModelSetup:
         The registered study of its base.
     seeds : tuple of int
         The seeds of its realizations (``seed0 ... seed0 + n - 1``).
+    realization_files : str
+        ``"all"``: every realization writes all its files; ``"first"``: the first seed's
+        only, the others their tables (``output.files = "tables"``).
     """
 
     name: str
     study: str
     seeds: tuple[int, ...]
+    realization_files: str = "all"
 
     @property
     def realizations(self) -> int:
@@ -233,6 +237,17 @@ def _case_config(
     )
 
 
+def _check_tables_only(base, name: str, source: str) -> None:
+    """A model whose meshes after the first write tables only has ``output.files``."""
+    output = getattr(base, "output", None)
+    if "files" not in getattr(type(output), "model_fields", {}):
+        raise InputError(
+            f"expected 'all' (the {base.study} study has no output.files to write its "
+            "tables only), got 'first'",
+            key=f"{source}: models.{name}.realization_files",
+        )
+
+
 def load_campaign(path: str | Path, *, quick: bool = False) -> Campaign:
     """Read, resolve and validate the campaign file at `path`.
 
@@ -252,9 +267,10 @@ def load_campaign(path: str | Path, *, quick: bool = False) -> Campaign:
         count = entry.realizations or file.realizations
         if quick and file.quick.realizations is not None:
             count = min(count, file.quick.realizations)
-        models.append(
-            ModelSetup(name, bases[name].study, tuple(range(file.seed0, file.seed0 + count)))
-        )
+        seeds = tuple(range(file.seed0, file.seed0 + count))
+        models.append(ModelSetup(name, bases[name].study, seeds, entry.realization_files))
+        if entry.realization_files == "first":
+            _check_tables_only(bases[name], name, source)
     configs = tuple(
         tuple(
             _case_config(file, bases[m.name], case, m.name, quick=quick, source=source)

@@ -70,11 +70,16 @@ class ModelEntry(Section):
 
     ``base`` is the path of a study file (relative to the campaign file) or an inline
     study table (with its ``study = "..."``). ``realizations`` replaces the campaign's
-    (1 for a deterministic model).
+    (1 for a deterministic model). ``realization_files = "first"`` writes the VTU
+    snapshots, figures and drying files of the first mesh of each case (and of each
+    calibration evaluation) only, the others writing their tables (``output.files =
+    "tables"``, a key of the lattice bending study); ``"all"`` (the default) writes
+    everything for every mesh.
     """
 
     base: str | dict[str, Any]
     realizations: int | None = Field(None, ge=1, le=100_000)
+    realization_files: Literal["all", "first"] = "all"
 
 
 class Adjustment(Section):

@@ -46,6 +46,7 @@ from beamparticle.lattice.cracks import (
 from beamparticle.lattice.fracture import FractureOptions
 from beamparticle.studies.common import (
     QUICK_CELLS,
+    OutputFiles,
     contact_law_from_config,
     criterion_from_config,
     curve_summary,
@@ -82,9 +83,16 @@ class BendingLoadingConfig(Section):
 
 
 class BendingOutputConfig(Section):
-    """Figures: displacement amplification of the crack pattern (auto if None)."""
+    """What a run writes, and the displacement amplification of its crack pattern."""
 
-    amplification: float | None = Field(None, gt=0)
+    amplification: float | None = Field(
+        None, gt=0, description="displacement amplification of the crack figures (auto if None)"
+    )
+    files: OutputFiles = Field(
+        "all",
+        description="all: tables, VTU snapshots, figures and the drying's files; tables: "
+        "the CSV tables and summary.json only (a campaign's meshes after its first)",
+    )
 
 
 class BendingStudyConfig(StudyConfig):
@@ -132,7 +140,7 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
         config.shrinkage,
         unnotched,
         config.drying,
-        run_dir=run_dir,
+        run_dir=run_dir if config.output.files == "all" else None,
         progress=progress,
         drying_solver=drying_solver,
     )
@@ -178,6 +186,7 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
         beam_eigenstrain=0.0 if eigenstrain is None else eigenstrain,
         window=(middle - 1.5 * height, 0, middle + 1.5 * height, height),
         hidden_cells=setup.notch_cells,
+        files=config.output.files,
     )
     summary = curve_summary(result, "bending")
     for stage in ("shrinkage", "notch", "resting", "bending"):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Literal
+
 import numpy as np
 
 from beamparticle.config import ContactConfig, FailureConfig, LatticeConfig, MaterialConfig
@@ -19,6 +21,9 @@ from beamparticle.sections import with_updates
 #: quick runs of the lattice studies: cells this many times larger
 QUICK_CELLS = 2.0
 
+#: what a fracture run writes: everything, or its tables only (see `write_fracture_run`)
+OutputFiles = Literal["all", "tables"]
+
 __all__ = [
     "quick_cells",
     "QUICK_CELLS",
@@ -28,6 +33,7 @@ __all__ = [
     "contact_law_from_config",
     "curve_summary",
     "write_fracture_run",
+    "OutputFiles",
 ]
 
 
@@ -178,14 +184,18 @@ def write_fracture_run(
     window=None,
     hidden_cells=None,
     xlabel: str = "mid-span displacement (mm)",
+    files: OutputFiles = "all",
 ) -> None:
-    """Write the tables and VTU snapshots of a fracture run, its curve and crack figures."""
+    """Write the tables and VTU snapshots of a fracture run, its curve and crack figures
+    (with `files` = ``"tables"``, the tables only)."""
     result.save(
         run_dir.staging,
-        lattice,
+        lattice if files == "all" else None,
         curve_stage=stage,
         beam_eigenstrain=beam_eigenstrain,
     )
+    if files == "tables":
+        return
     rows = result.of_stage(stage) & result.stable
     plot_force_displacement(
         result.displacement[rows],

@@ -102,6 +102,19 @@ case = "{case}"
             GOOD + "[[report.statements]]\ntext = 'x'\nkind = 'lower'\ncase = 'plain'\n",
             "report.statements.0.against: expected the case",
         ),
+        (
+            TWO_MODELS.replace("realizations = 1", 'realizations = 1\nrealization_files = "first"')
+            + "[cases.plain]\n",
+            "models.fe.realization_files: expected 'all' (the mazars_bending study has no "
+            "output.files",
+        ),
+        (
+            GOOD.replace(
+                'base = "small_bending.toml"',
+                'base = "small_bending.toml"\nrealization_files = "some"',
+            ),
+            "models.lattice.realization_files: Input should be 'all' or 'first'",
+        ),
     ],
 )
 def test_bad_campaign_names_the_key_in_one_line(tmp_path, text, needle):
