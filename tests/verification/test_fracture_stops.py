@@ -1,5 +1,7 @@
 """The fracture solver stops cleanly and keeps its results."""
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from beamparticle.lattice import fracture
@@ -14,18 +16,36 @@ from tests.fracture_helpers import small_lattice, tension_stage
 CRITERION = FailureCriterion(1.2e-4, 2e-3)
 
 
-def test_a_loaded_part_broken_free_ends_the_test_and_keeps_the_curve():
-    """Only the left face is held laterally: once cracked through, the loaded right part
-    is free, and no load path is left (also without a stop on the force)."""
+@dataclass(frozen=True)
+class Pulled:
+    """A 16 x 8 mm specimen pulled at its right face, held laterally at one cell of its
+    left face: its right face's cells, the tension stage's DOFs, rates, force measure."""
+
+    lattice: object
+    right: np.ndarray
+    prescribed: np.ndarray
+    rate: np.ndarray
+    force: np.ndarray
+
+    def tension(self) -> Stage:
+        return Stage("tension", self.prescribed, self.rate, end=2e-5, force_measure=self.force)
+
+
+def pulled_at_its_right_face() -> Pulled:
     lattice = small_lattice(length=0.016, height=0.008, cell_size=0.001, seed=2)
     left, right = lattice.face_cells("left"), lattice.face_cells("right")
     prescribed = np.r_[dof(left, "ux"), dof(right, "ux"), dof(left[:1], "uy")]
     rate = np.r_[np.zeros(len(left)), np.ones(len(right)), 0.0]
     force = np.zeros(lattice.n_dofs)
     force[dof(right, "ux")] = 1.0
-    result = FractureSolver(lattice, CRITERION, ContactLaw(0.3)).run(
-        [Stage("tension", prescribed, rate, end=2e-5, force_measure=force)]
-    )
+    return Pulled(lattice, right, prescribed, rate, force)
+
+
+def test_a_loaded_part_broken_free_ends_the_test_and_keeps_the_curve():
+    """Only the left face is held laterally: once cracked through, the loaded right part
+    is free, and no load path is left (also without a stop on the force)."""
+    pulled = pulled_at_its_right_face()
+    result = FractureSolver(pulled.lattice, CRITERION, ContactLaw(0.3)).run([pulled.tension()])
     assert result.stop_reason == StopReason.NO_LOAD_PATH
     # the detail names what can move: the right part, free to move vertically
     assert (
@@ -71,17 +91,13 @@ def test_a_part_held_only_by_a_soft_spring_is_a_free_motion_not_a_state(monkeypa
     right part would sag 8 cm under its weight. No small-displacement state moves a cell
     by the specimen's depth: the run stops there, naming the part, as for a free
     motion."""
-    lattice = small_lattice(length=0.016, height=0.008, cell_size=0.001, seed=2)
-    left, right = lattice.face_cells("left"), lattice.face_cells("right")
-    prescribed = np.r_[dof(left, "ux"), dof(right, "ux"), dof(left[:1], "uy")]
-    rate = np.r_[np.zeros(len(left)), np.ones(len(right)), 0.0]
-    force = np.zeros(lattice.n_dofs)
-    force[dof(right, "ux")] = 1.0
+    pulled = pulled_at_its_right_face()
+    lattice, right = pulled.lattice, pulled.right
     weight = np.zeros(lattice.n_dofs)
     weight[dof(np.arange(lattice.n_cells), "uy")] = -0.01
     stages = [
-        Stage("weight", prescribed, 0.0, body_rate=1.0, end=1.0),
-        Stage("tension", prescribed, rate, end=2e-5, force_measure=force),
+        Stage("weight", pulled.prescribed, 0.0, body_rate=1.0, end=1.0),
+        pulled.tension(),
     ]
 
     def run():

@@ -32,6 +32,7 @@ from scipy.sparse.csgraph import connected_components
 
 from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.contact import OPEN, STICK
+from beamparticle.lattice.model import cell_dofs
 
 __all__ = [
     "Mechanism",
@@ -250,8 +251,7 @@ def runaway_motion(network, u: np.ndarray, bound: float) -> RunawayMotionError |
     moving = np.unique(body[far])
     cells = np.flatnonzero(np.isin(body, moving))
     c = network.contacts
-    cell_dofs = (3 * cells[:, None] + np.arange(3)).ravel()
-    links = int(np.count_nonzero(c.status[c.touching(cell_dofs)] != OPEN))
+    links = int(np.count_nonzero(c.status[c.touching(cell_dofs(cells))] != OPEN))
     mechanism = Mechanism(cells, np.zeros(0, dtype=np.int64), links, 1, len(moving))
     return RunawayMotionError(
         f"a state moved a cell by {translation.max():.3g} m, more than {bound:.3g} m (the "
