@@ -105,12 +105,11 @@ def implex_step(
     implicit = stage.evaluate(unknowns, start.state, factor=factor, force=force, matrix=None)
     update = MaterialUpdate(
         stress=stress,
-        tangent=None,
         state=implicit.update.state,
         equivalent_strain=implicit.update.equivalent_strain,
         loading=implicit.update.loading,
     )
-    evaluation = Evaluation(residual, None, update, strain, scale)
+    evaluation = Evaluation(residual, update, strain, scale)
     stats.implex_steps += 1
     return Equilibrium(
         unknowns,
@@ -142,12 +141,11 @@ def equilibrium_with_frozen_damage(
     )
     update = MaterialUpdate(
         stress=stress,
-        tangent=None,
         state=state,
         equivalent_strain=current.evaluation.update.equivalent_strain,
         loading=np.zeros_like(state.damage, dtype=bool),
     )
-    evaluation = Evaluation(residual, None, update, strain, scale)
+    evaluation = Evaluation(residual, update, strain, scale)
     return Equilibrium(
         unknowns,
         current.factor,

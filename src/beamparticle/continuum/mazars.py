@@ -30,7 +30,9 @@ as Code_Aster does.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
+from functools import cached_property
 
 import numpy as np
 
@@ -162,20 +164,27 @@ class MaterialState:
         )
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class MaterialUpdate:
     """Result of :func:`update_material` at every point.
 
-    ``stress`` (..., 3) in Pa; ``tangent`` (..., 3, 3) the material tangent
-    ``d sigma / d eps`` (Pa), or None when not asked; ``state`` the trial history;
-    ``equivalent_strain`` (...); ``loading`` (...) true where damage grows.
+    ``stress`` (..., 3) in Pa; ``state`` the trial history; ``equivalent_strain``
+    (...); ``loading`` (...) true where damage grows. ``tangent`` (..., 3, 3) is the
+    material tangent ``d sigma / d eps`` (Pa), computed by ``tangent_of`` when first
+    read (a rejected trial of a line search never computes it), or None when not
+    asked.
     """
 
     stress: np.ndarray
-    tangent: np.ndarray | None
     state: MaterialState
     equivalent_strain: np.ndarray
     loading: np.ndarray
+    tangent_of: Callable[[], np.ndarray] | None = field(default=None, repr=False)
+
+    @cached_property
+    def tangent(self) -> np.ndarray | None:
+        """The material tangent (..., 3, 3) in Pa, or None."""
+        return None if self.tangent_of is None else self.tangent_of()
 
 
 def plane_stress_stiffness(young_modulus: float, poisson_ratio: float) -> np.ndarray:
@@ -454,7 +463,7 @@ def update_material(
         Upper bound of ``D`` (keeps a residual stiffness in structures; 1 in a
         material-point test).
     tangent : bool
-        Whether to compute the material tangent.
+        Whether the update gives the material tangent (computed when first read).
 
     Notes
     -----
@@ -489,9 +498,9 @@ def update_material(
     growing = (candidate > state.damage) & (candidate < max_damage)
     kappa_grows = (eps_eq > state.kappa) & (eps_eq > k0)
     loading = growing & kappa_grows
-    material_tangent = None
-    if tangent:
-        material_tangent = (1.0 - damage)[..., None, None] * stiffness
+
+    def material_tangent():
+        matrix = (1.0 - damage)[..., None, None] * stiffness
         # The softening part only where D grows (few points): work on that subset.
         where = np.nonzero(growing)
         sub = tuple(part[where] for part in principal)
@@ -512,16 +521,18 @@ def update_material(
             * _equivalent_strain_gradient(sub, eps_eq[where], nu)
             + weight_slope[:, None] * alpha_gradient
         )
-        material_tangent[where] -= effective_stress[where][:, :, None] * gradient[:, None, :]
+        matrix[where] -= effective_stress[where][:, :, None] * gradient[:, None, :]
+        return matrix
+
     new_state = MaterialState(
         kappa=kappa, damage=damage, band_scale=state.band_scale, history_damage=history
     )
     return MaterialUpdate(
         stress=stress,
-        tangent=material_tangent,
         state=new_state,
         equivalent_strain=eps_eq,
         loading=loading,
+        tangent_of=material_tangent if tangent else None,
     )
 
 

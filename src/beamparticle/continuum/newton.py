@@ -53,9 +53,10 @@ def fill_reducing(dofmap: DofMap, stage_matrix) -> DofMap:
 def _factorise(stage, evaluation, unknowns, state, factor, force, options, stats):
     """Factorise the iteration matrix; fall back to the secant if the tangent is singular."""
     solver = options.linear_solver
+    matrix = evaluation.matrix  # assembled now, outside the factorisation's time
     with stats.factorising():
         try:
-            return solver.factorise(evaluation.matrix, stage, evaluation)
+            return solver.factorise(matrix, stage, evaluation)
         except RuntimeError:
             stats.secant_fallbacks += 1
             secant = stage.evaluate(unknowns, state, factor=factor, force=force, matrix="secant")
@@ -184,7 +185,11 @@ def _stalled(history: list, scale: float, options: ContinuumSolverOptions) -> bo
 def _line_search(
     stage, state, unknowns, force, step, force_step, factor, norm0, matrix_kind, damp, stats
 ):
-    """Return the evaluation at the accepted ``eta`` (with its matrix) and ``eta``."""
+    """Return the evaluation at the accepted ``eta`` (with its matrix) and ``eta``.
+
+    Only the accepted trial computes the law's tangent and assembles its matrix (when
+    the iteration factorises it).
+    """
 
     def trial(eta, matrix):
         return stage.evaluate(
@@ -201,7 +206,7 @@ def _line_search(
     merit0 = norm0**2
     merit = norm(full.residual) ** 2
     eta = 1.0
-    best_eta, best_merit = 1.0, merit
+    best, best_eta, best_merit = full, 1.0, merit
     for _ in range(6):
         if np.isfinite(merit) and merit <= (1.0 - 1e-4 * eta) * merit0:
             break
@@ -210,9 +215,8 @@ def _line_search(
         guess = eta**2 * merit0 / denominator if np.isfinite(merit) and denominator > 0 else 0.0
         eta = float(np.clip(guess, 0.1 * eta, 0.5 * eta))
         stats.line_search_evaluations += 1
-        merit = norm(trial(eta, None).residual) ** 2
+        evaluation = trial(eta, matrix_kind)
+        merit = norm(evaluation.residual) ** 2
         if merit < best_merit:
-            best_eta, best_merit = eta, merit
-    if best_eta == 1.0:
-        return full, 1.0
-    return trial(best_eta, matrix_kind), best_eta
+            best, best_eta, best_merit = evaluation, eta, merit
+    return best, best_eta

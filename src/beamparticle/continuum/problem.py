@@ -22,7 +22,9 @@ the state passed in is the last converged one and is not changed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -41,20 +43,26 @@ __all__ = ["StageProblem", "Evaluation", "ISOTROPIC"]
 ISOTROPIC = np.array([1.0, 1.0, 0.0])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class Evaluation:
     """The state of a stage at trial unknowns.
 
-    ``residual`` (n,) in N; ``matrix`` the reduced stiffness (CSC) or None;
-    ``update`` the law's trial response; ``mechanical_strain`` (e, q, 3);
-    ``force_scale`` (N) a size of the internal forces for convergence tests.
+    ``residual`` (n,) in N; ``update`` the law's trial response; ``mechanical_strain``
+    (e, q, 3); ``force_scale`` (N) a size of the internal forces for convergence tests.
+    ``matrix`` is the reduced stiffness (CSC) or None, assembled by ``assemble`` when it
+    is first asked for: a trial of a line search that is rejected never assembles one.
     """
 
     residual: np.ndarray
-    matrix: object
     update: MaterialUpdate
     mechanical_strain: np.ndarray
     force_scale: float
+    assemble: Callable[[], object] | None = field(default=None, repr=False)
+
+    @cached_property
+    def matrix(self):
+        """The reduced stiffness (CSC) at the trial, or None if it was not asked for."""
+        return None if self.assemble is None else self.assemble()
 
 
 @dataclass(frozen=True, eq=False)
@@ -146,8 +154,12 @@ class StageProblem:
     ) -> Evaluation:
         """Return the residual (and the ``"tangent"`` or ``"secant"`` matrix) at a trial.
 
+        The matrix is assembled when the evaluation's ``matrix`` is first read.
+
         `state` is the last converged history; elements outside ``active`` keep it.
         """
+        if matrix not in ("tangent", "secant", None):
+            raise ValueError(f"matrix must be 'tangent', 'secant' or None, got {matrix!r}")
         discretisation = self.discretisation
         strain = self.mechanical_strain(unknowns, factor)
         trial_state = self.regularisation.assign(state, strain, self.law)
@@ -162,20 +174,24 @@ class StageProblem:
             update = _frozen_outside(update, state, self.active)
         element_forces = discretisation.element_forces(update.stress, self.active)
         residual, scale = self._residual(element_forces, factor, force)
-        stiffness = None
+        assemble = None
         if matrix == "tangent":
-            stiffness = self._assemble(update.tangent)
+
+            def assemble():
+                return self._assemble(update.tangent)
+
         elif matrix == "secant":
-            secant = (1.0 - update.state.damage)[..., None, None] * self.law.stiffness
-            stiffness = self._assemble(secant)
-        elif matrix is not None:
-            raise ValueError(f"matrix must be 'tangent', 'secant' or None, got {matrix!r}")
+            secant_state = update.state
+
+            def assemble():
+                return self.elastic_matrix(secant_state)
+
         return Evaluation(
             residual=residual,
-            matrix=stiffness,
             update=update,
             mechanical_strain=strain,
             force_scale=scale,
+            assemble=assemble,
         )
 
     def evaluate_with_damage(
@@ -230,8 +246,8 @@ def _frozen_outside(update: MaterialUpdate, state: MaterialState, active) -> Mat
     )
     return MaterialUpdate(
         stress=update.stress,
-        tangent=update.tangent,
         state=frozen,
         equivalent_strain=update.equivalent_strain,
         loading=update.loading & ~keep,
+        tangent_of=None if update.tangent_of is None else lambda: update.tangent,
     )

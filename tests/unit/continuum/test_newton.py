@@ -2,6 +2,7 @@
 
 import numpy as np
 import pytest
+import scipy.sparse.linalg as spla
 
 from beamparticle.continuum.equilibrium import (
     ContinuumSolverOptions,
@@ -13,7 +14,7 @@ from beamparticle.continuum.equilibrium import (
     initial_equilibrium,
 )
 from beamparticle.continuum.mazars import MaterialState
-from beamparticle.continuum.newton import solve_step
+from beamparticle.continuum.newton import _line_search, solve_step
 from beamparticle.continuum.problem import StageProblem
 from tests.continuum_helpers import LAW, bar, pulled_bar
 
@@ -123,3 +124,38 @@ def test_energy_release_control_follows_the_closed_form_softening():
     expected = 34e9 * strain * np.exp(-1e4 * (strain - 1e-4)) * 0.02 * 0.05
     assert strain > 2e-4  # well into the softening branch
     assert current.force == pytest.approx(expected, rel=1e-6)
+
+
+def test_the_line_search_assembles_only_the_accepted_trial(monkeypatch):
+    """A rejected trial (here the full step, twice too long) computes no matrix."""
+    stage, start, _, pattern = pulled_bar(n=2)
+    force = 100.0  # N, elastic
+    first = stage.evaluate(start.unknowns, start.state, force=force)
+    newton = -spla.spsolve(first.matrix.tocsc(), first.residual)
+    assembled = []
+    assemble = StageProblem._assemble
+    monkeypatch.setattr(
+        StageProblem, "_assemble", lambda self, m: assembled.append(1) or assemble(self, m)
+    )
+    stats = ContinuumStatistics()
+    norm0 = float(np.linalg.norm(first.residual))
+    best, eta = _line_search(
+        stage, start.state, start.unknowns, force, 2.0 * newton, 0.0, 1.0, norm0,
+        "tangent", True, stats,
+    )  # fmt: skip
+    assert stats.line_search_evaluations == 1 and eta == pytest.approx(0.5)
+    assert assembled == []
+    fresh = stage.evaluate(start.unknowns + eta * 2.0 * newton, start.state, force=force)
+    assert abs(best.matrix - fresh.matrix).max() == 0.0 and len(assembled) == 2
+    np.testing.assert_array_equal(best.residual, fresh.residual)
+
+
+def test_the_matrix_of_an_evaluation_is_the_tangent_assembled_when_read():
+    stage, start, _, pattern = pulled_bar(n=2)
+    unknowns = 3e-5 * pattern  # past the threshold: a damaging, non-symmetric tangent
+    evaluation = stage.evaluate(unknowns, start.state, force=0.0, matrix="tangent")
+    assert "tangent" not in evaluation.update.__dict__  # not computed yet
+    eager = stage._assemble(evaluation.update.tangent)
+    assert evaluation.update.loading.any()
+    assert abs(evaluation.matrix - eager).max() == 0.0
+    assert stage.evaluate(unknowns, start.state, matrix=None).matrix is None
