@@ -24,6 +24,7 @@ from beamparticle.errors import ComputationError, InputError  # noqa: E402
 from beamparticle.terminal import (  # noqa: E402
     EXIT_COMPUTATION_ERROR,
     EXIT_INPUT_ERROR,
+    Interrupted,
     RichProgress,
     configure_logging,
     fail,
@@ -220,15 +221,6 @@ def _needs_all_commands(args: list[str]) -> bool:
     """Whether the command line `args` may reach a command registered on demand."""
     words = [arg for arg in args if not arg.startswith("-")]
     return not words or words[0] not in ("run", "info", "calibrate") or "--help" in args
-
-
-class Interrupted(BaseException):
-    """A signal received (Ctrl-C, SIGTERM, SIGHUP): unwinds the run, which removes what
-    it was writing (typer would turn a KeyboardInterrupt into a silent exit)."""
-
-    def __init__(self, signum: int):
-        super().__init__(signum)
-        self.signum = signum
 
 
 def _interrupt(signum, frame) -> None:

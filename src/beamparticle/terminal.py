@@ -26,6 +26,15 @@ EXIT_INPUT_ERROR = 2
 EXIT_COMPUTATION_ERROR = 1
 
 
+class Interrupted(BaseException):
+    """A signal received (Ctrl-C, SIGTERM, SIGHUP): unwinds the run, which removes what
+    it was writing (typer would turn a KeyboardInterrupt into a silent exit)."""
+
+    def __init__(self, signum: int):
+        super().__init__(signum)
+        self.signum = signum
+
+
 def fail(message: str) -> None:
     """Print `message` as an error and exit with code 2."""
     typer.echo(f"error: {message}", err=True)

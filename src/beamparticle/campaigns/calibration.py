@@ -275,9 +275,14 @@ def calibrate(
 
     with ThreadPoolExecutor(max_workers=len(models)) as pool:
         futures = [pool.submit(search, m) for m in models]
-        for future in as_completed(futures):
-            if future.exception() is not None:
-                stop.set()  # the other searches end after their running batch
+        try:
+            for future in as_completed(futures):
+                if future.exception() is not None:
+                    stop.set()  # the other searches end after their running batch
+        except BaseException:  # a signal: the searches' batches end at once
+            stop.set()
+            executor.cancel()
+            raise
         errors = [f.exception() for f in futures if f.exception() is not None]
         failures = [e for e in errors if not isinstance(e, _Stopped)]
         if failures:

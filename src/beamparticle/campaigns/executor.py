@@ -13,7 +13,9 @@ drying (their shrinkage stage makes them the longest) are submitted first, after
 dryings they wait for. The order changes when a realization runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
-over.
+over. :meth:`RealizationExecutor.cancel` (a signal received by the campaign) cancels
+every task not yet over: the batches then end at once with
+:class:`CampaignCancelled`, and the realizations complete stay for a resume.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from beamparticle.campaigns.realization import (
 )
 from beamparticle.progress import NullProgress, Progress
 
-__all__ = ["RealizationExecutor", "GroupOutcome"]
+__all__ = ["CampaignCancelled", "RealizationExecutor", "GroupOutcome"]
 
 
 @dataclass(frozen=True)
@@ -47,6 +49,10 @@ class GroupOutcome:
     def count(self, status: str) -> int:
         """Number of realizations with `status` (computed, skipped or failed)."""
         return sum(outcome.status == status for outcome in self.outcomes)
+
+
+class CampaignCancelled(Exception):
+    """The executor was cancelled: the batch ended before its realizations."""
 
 
 def _failure(realization: Realization, error: BaseException) -> RealizationOutcome:
@@ -78,6 +84,20 @@ class RealizationExecutor:
     skipped: int = 0
     _lock: threading.Lock = field(default_factory=threading.Lock, repr=False)
     _seconds: dict = field(default_factory=dict, repr=False)
+    _cancelled: threading.Event = field(default_factory=threading.Event, repr=False)
+    _futures: set = field(default_factory=set, repr=False)
+
+    def cancel(self) -> None:
+        """Cancel every task not yet over; running and later batches end at once.
+
+        A task already running on a worker goes on until the worker stops (the cluster
+        closes), and writes its run directory whole or not at all.
+        """
+        self._cancelled.set()
+        with self._lock:
+            futures = list(self._futures)
+        if futures:
+            self.client.cancel(futures)
 
     def _priority(self, realization: Realization) -> int:
         """The dask priority of `realization`: its model's mean run time so far (s)."""
@@ -107,8 +127,14 @@ class RealizationExecutor:
     def run(
         self, realizations: Sequence[Realization], *, description: str
     ) -> list[RealizationOutcome]:
-        """Run `realizations` and return their outcomes, in the order given."""
+        """Run `realizations` and return their outcomes, in the order given.
+
+        Raises :class:`CampaignCancelled` if the executor is (or gets) cancelled.
+        """
         from distributed import as_completed
+
+        if self._cancelled.is_set():
+            raise CampaignCancelled
 
         outcomes: dict[str, RealizationOutcome] = {}
         pending = []
@@ -142,11 +168,18 @@ class RealizationExecutor:
                 priority=priorities[realization.name],
             )
             futures[future] = realization
+        dryings_and_runs = [*futures, *dryings.values()]
+        with self._lock:
+            self._futures.update(dryings_and_runs)
+        if self._cancelled.is_set():  # cancelled while this batch was being submitted
+            self.client.cancel(dryings_and_runs)
         failed = 0
         task = self.progress.start(description, total=len(pending))
         task.update(0, done=0, running=min(len(pending), self._threads()), failed=0)
         try:
             for done, future in enumerate(as_completed(futures), start=1):
+                if self._cancelled.is_set():
+                    raise CampaignCancelled
                 realization = futures.pop(future)
                 try:
                     outcome = future.result()
@@ -169,6 +202,8 @@ class RealizationExecutor:
                 self._report_if_over(realization.group, groups, over, realizations, outcomes)
         finally:
             task.close()
+            with self._lock:
+                self._futures.difference_update(dryings_and_runs)
         return [outcomes[r.name] for r in realizations]
 
     def _report_if_over(self, group, groups, over, realizations, outcomes) -> None:

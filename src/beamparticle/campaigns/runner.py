@@ -14,8 +14,9 @@ from __future__ import annotations
 import logging
 import shutil
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from concurrent.futures import ThreadPoolExecutor
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -206,6 +207,18 @@ def run_campaign(
     return _run(campaign, out, client, resumed, started, progress, on_group)
 
 
+@contextmanager
+def _cancelled_on_signal(executor: RealizationExecutor) -> Iterator[None]:
+    """Cancel `executor`'s tasks if the block raises (a signal: Ctrl-C, SIGTERM), so
+    that the threads waiting on their batches end at once instead of at the batch's
+    end."""
+    try:
+        yield
+    except BaseException:
+        executor.cancel()
+        raise
+
+
 def _run(campaign, out, client, resumed, started, progress, on_group) -> CampaignOutcome:
     start_output(campaign, out, resumed=resumed)
     executor = RealizationExecutor(
@@ -215,7 +228,7 @@ def _run(campaign, out, client, resumed, started, progress, on_group) -> Campaig
     calibrated = campaign.calibrated_models
     free = [m.name for m in campaign.models if m.name not in calibrated]
     # the models that are not calibrated run their cases during the calibration
-    with ThreadPoolExecutor(max_workers=1) as pool:
+    with ThreadPoolExecutor(max_workers=1) as pool, _cancelled_on_signal(executor):
         free_outcomes = pool.submit(
             executor.run, _case_runs(campaign, out, free, ()), description="realizations"
         )

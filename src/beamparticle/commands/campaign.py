@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import signal
 import time
 from pathlib import Path
 from typing import Annotated
@@ -10,7 +11,13 @@ from typing import Annotated
 import typer
 
 from beamparticle.errors import ComputationError, InputError
-from beamparticle.terminal import EXIT_COMPUTATION_ERROR, RichProgress, configure_logging, fail
+from beamparticle.terminal import (
+    EXIT_COMPUTATION_ERROR,
+    Interrupted,
+    RichProgress,
+    configure_logging,
+    fail,
+)
 
 __all__ = ["campaign"]
 
@@ -69,9 +76,9 @@ def campaign(
         fail("--workers: not with --scheduler (the scheduler's workers run the campaign)")
     if scheduler is not None and "://" not in scheduler:
         fail(f"--scheduler: expected an address such as tcp://HOST:PORT, got {scheduler!r}")
+    target = out or _default_out(campaign_file)
     try:
         resolved = load_campaign(campaign_file, quick=quick)
-        target = out or _default_out(campaign_file)
         with RichProgress() as progress:
             outcome = run_campaign(
                 resolved,
@@ -86,6 +93,15 @@ def campaign(
     except ComputationError as error:
         typer.echo(f"error: {error}", err=True)
         raise typer.Exit(EXIT_COMPUTATION_ERROR) from None
+    except (Interrupted, KeyboardInterrupt) as interrupted:
+        # the realizations complete are kept (each run directory is whole or absent)
+        signum = getattr(interrupted, "signum", signal.SIGINT)
+        typer.echo(
+            f"interrupted: the realizations complete are kept in {target}; "
+            "run the same command with --resume to go on",
+            err=True,
+        )
+        raise typer.Exit(128 + signum) from None
     typer.echo(
         f"campaign: results in {outcome.directory} ({outcome.computed} realizations computed, "
         f"{outcome.skipped} complete already, {len(outcome.failures)} failed, "

@@ -1,5 +1,8 @@
-"""The order in which the executor hands realizations to dask: longest first."""
+"""The order in which the executor hands realizations to dask (longest first), and its
+cancellation."""
 
+import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -7,7 +10,7 @@ import distributed
 import pytest
 
 from beamparticle.campaigns import executor as executor_module
-from beamparticle.campaigns.executor import RealizationExecutor
+from beamparticle.campaigns.executor import CampaignCancelled, RealizationExecutor
 from beamparticle.campaigns.realization import Realization, RealizationOutcome
 
 
@@ -93,3 +96,26 @@ def test_longest_realizations_are_given_the_highest_priority(client, tmp_path):
         ("cases/notched/lattice/seed-1", 2),
         ("cases/notched/continuum/seed-1", 300),
     ]
+
+
+def test_a_cancelled_executor_ends_its_batch_at_once(thread_client, tmp_path, monkeypatch):
+    """cancel() (a signal received) ends the batch: the tasks not started never start."""
+
+    def slow_run(realization, shared, *after):  # the task may be a copy: it leaves a file
+        (tmp_path / f"started-{realization.seed}").touch()
+        time.sleep(0.2)
+        return RealizationOutcome(realization, "computed", seconds=0.2)
+
+    monkeypatch.setattr(executor_module, "run_realization", slow_run)
+    executor = RealizationExecutor(thread_client, tmp_path / "shared")
+    batch = [realization(tmp_path, "lattice", "plain", seed) for seed in range(1, 41)]
+    timer = threading.Timer(0.3, executor.cancel)
+    timer.start()
+    with pytest.raises(CampaignCancelled):
+        executor.run(batch, description="cases")
+    timer.join()
+    time.sleep(0.5)  # the tasks then running end; no other starts
+    started = list(tmp_path.glob("started-*"))
+    assert 2 <= len(started) <= 6  # of 40, two workers: about 4 had started
+    with pytest.raises(CampaignCancelled):  # and so does any later batch
+        executor.run(batch[:1], description="more")

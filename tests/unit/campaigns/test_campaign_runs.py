@@ -1,6 +1,7 @@
-"""Whole campaigns through the command: resume after SIGKILL, and an external dask cluster.
+"""Whole campaigns through the command: resume after SIGKILL or SIGTERM, and an external
+dask cluster.
 
-Both must give the outputs of an uninterrupted campaign on the default local cluster,
+Each must give the outputs of an uninterrupted campaign on the default local cluster,
 bit for bit (the aggregated tables and figures, and every run's tables).
 """
 
@@ -55,22 +56,37 @@ def computed(out: Path) -> int:
     return json.loads((out / "timing.json").read_text())["computed"]
 
 
-def test_killed_campaign_resumes_with_the_missing_runs_only(campaign_file, reference):
-    out = campaign_file.parent / "killed"
-    process = subprocess.Popen(
+def start_campaign(campaign_file, out: Path, stderr=subprocess.DEVNULL) -> subprocess.Popen:
+    """Start the campaign on one local worker, its output to the void (or `stderr`)."""
+    return subprocess.Popen(
         command(campaign_file, out, "--workers", "1"),
         stdout=subprocess.DEVNULL,
-        stderr=subprocess.DEVNULL,
+        stderr=stderr,
+        text=True,
     )
+
+
+def wait_for_runs(process, out: Path, count: int, on_wait=lambda: None) -> None:
+    """Wait until `count` realizations of the campaign `process` are complete."""
+    deadline = time.monotonic() + 120
+    while len(complete_runs(out)) < count and process.poll() is None:
+        assert time.monotonic() < deadline, "the campaign did not start"
+        on_wait()
+        time.sleep(0.02)
+
+
+def test_killed_campaign_resumes_with_the_missing_runs_only(campaign_file, reference):
+    out = campaign_file.parent / "killed"
+    process = start_campaign(campaign_file, out)
     children = []
+
+    def note_children():
+        if not children:
+            children.extend(psutil.Process(process.pid).children(recursive=True))
+
     try:
-        deadline = time.monotonic() + 120
-        while len(complete_runs(out)) < 2 and process.poll() is None:
-            assert time.monotonic() < deadline, "the campaign did not start"
-            if not children:
-                children = psutil.Process(process.pid).children(recursive=True)
-            time.sleep(0.05)
-        children = psutil.Process(process.pid).children(recursive=True)
+        wait_for_runs(process, out, 2, note_children)
+        children[:] = psutil.Process(process.pid).children(recursive=True)
         os.kill(process.pid, signal.SIGKILL)
         process.wait()
         # the workers go with the campaign that started them
@@ -92,6 +108,30 @@ def test_killed_campaign_resumes_with_the_missing_runs_only(campaign_file, refer
     # resuming a complete campaign computes nothing and changes nothing
     again = beamparticle("campaign", campaign_file, "--out", out, "--resume", "--workers", "1")
     assert again.returncode == 0 and computed(out) == 0
+    assert outputs(out) == outputs(reference)
+
+
+def test_terminated_campaign_stops_at_once_and_resumes(campaign_file, reference):
+    """SIGTERM (a batch job's time limit) ends the campaign without running its batch on."""
+    out = campaign_file.parent / "terminated"
+    process = start_campaign(campaign_file, out, stderr=subprocess.PIPE)
+    try:
+        wait_for_runs(process, out, 1)
+        at_signal = len(complete_runs(out))
+        process.send_signal(signal.SIGTERM)
+        _, stderr = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            process.kill()
+    assert process.returncode == 128 + signal.SIGTERM, stderr
+    assert "realizations complete are kept" in stderr and "--resume" in stderr
+    # the realizations then running may finish; the rest of the batch never starts
+    done = len(complete_runs(out))
+    assert at_signal <= done <= at_signal + 2 < 2 * REALIZATIONS
+    assert not (out / "cases.csv").exists()
+    result = beamparticle("campaign", campaign_file, "--out", out, "--resume", "--workers", "2")
+    assert result.returncode == 0, result.stderr
+    assert computed(out) == 2 * REALIZATIONS - done
     assert outputs(out) == outputs(reference)
 
 
