@@ -1,9 +1,13 @@
 """Speed of the event-driven fracture solver on the reference three-point bending test.
 
 Usage: python benchmarks/bending.py [--quick] [--backend auto|cholmod|superlu] [--seed N]
+       [--notched] [--teeth N [--fracture-energy G_F]] [--max-displacement M]
 
 Runs the default unnotched beam (840 x 100 x 100 mm, 800 mm span, 2 mm cells: about
-21,000 cells) until the force falls below 10 % of its peak, and prints the wall time,
+21,000 cells; ``--notched``: the RILEM notch, 50 x 2 mm, cut at rest, the test under
+crack-opening control) until the force falls below 10 % of its peak, with brittle
+beams (``--teeth N``: the saw-tooth law with N teeth and ``G_F``, default 100 N/m;
+each tooth is an event), and prints the wall time,
 the number of events, the time per event, and two ratios measured in the same run (the
 machine is shared, so absolute times vary):
 
@@ -19,7 +23,8 @@ machine is shared, so absolute times vary):
 It also splits the event loop into its linear algebra (solves, low-rank factor updates,
 spring forces, each timed in the run) and the book-keeping around it.
 
-Targets (issue 3): whole curve under 60 s (stretch 20 s), time per event within 3 solves.
+Targets: whole curve under 60 s (stretch 20 s; with ``--teeth 10`` too), time per event
+within 3 solves.
 ``--quick`` uses 4 mm cells (about 5,000 cells) for CI.
 """
 
@@ -44,6 +49,7 @@ from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver
 from beamparticle.lattice.model import build_lattice
+from beamparticle.lattice.softening import SawtoothSoftening
 
 
 def _best(function, repeat: int) -> float:
@@ -105,9 +111,21 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true", help="4 mm cells")
     parser.add_argument("--backend", default="auto")
     parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument("--notched", action="store_true", help="the 50 mm RILEM notch")
+    parser.add_argument("--teeth", type=int, default=None, help="saw-tooth law, N teeth")
+    parser.add_argument("--fracture-energy", type=float, default=100.0, help="G_F (N/m)")
+    parser.add_argument(
+        "--max-displacement",
+        type=float,
+        default=6e-4,
+        help="end of the test (m) if the "
+        "force has not fallen below 10 %% of its peak (a tough beam's tail is long)",
+    )
     args = parser.parse_args()
     cell_size = 0.004 if args.quick else 0.002
-    specimen = Specimen()
+    specimen = Specimen()  # the lattice of the rectangle; the notch is cut at rest
+    tested = Specimen(notch_depth=0.05, notch_width=0.002) if args.notched else specimen
+    softening = None if args.teeth is None else SawtoothSoftening(args.fracture_energy, args.teeth)
     props = calibrate(34e9, 0.2)
     started = time.perf_counter()
     lattice = build_lattice(
@@ -118,9 +136,11 @@ def main() -> None:
         inertia_factor=props.inertia_factor,
     )
     build_time = time.perf_counter() - started
-    setup = lattice_bending_setup(lattice, specimen, BendingLayout())
+    setup = lattice_bending_setup(lattice, tested, BendingLayout())
     stages = lattice_bending_stages(
-        setup, LatticeBendingLoading(stop_force_fraction=0.1), shrinkage=False
+        setup,
+        LatticeBendingLoading(max_displacement=args.max_displacement, stop_force_fraction=0.1),
+        shrinkage=False,
     )
     backend = get_backend(args.backend)
     plain_factorize = backend.factorize
@@ -147,6 +167,8 @@ def main() -> None:
         FailureCriterion(1.2e-4, 2e-3),
         ContactLaw(0.3),
         extra_bodies=PLATES,
+        foundation=setup.hinges(),
+        softening=softening,
         options=FractureOptions(backend=backend),
         observer=sample,
     )
@@ -187,6 +209,9 @@ def main() -> None:
         refactor_time = float(np.median(samples))
 
     peak = int(np.argmax(result.force))
+    law = "brittle" if softening is None else f"saw-tooth, {softening.teeth} teeth"
+    beam = "notched" if args.notched else "unnotched"
+    print(f"{beam} beam, {law} beams")
     print(
         f"backend {backend.name}; {lattice.n_cells} cells, {lattice.n_beams} beams, "
         f"{setup.n_dofs} DOF; lattice built in {build_time:.2f} s"
