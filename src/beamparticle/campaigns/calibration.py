@@ -32,7 +32,7 @@ from threading import Event
 import numpy as np
 from pydantic import ValidationError
 
-from beamparticle.campaigns.executor import RealizationExecutor
+from beamparticle.campaigns.executor import RealizationExecutor, cancelled_on_error
 from beamparticle.campaigns.plan import CALIBRATION, realizations_of
 from beamparticle.campaigns.quantities import read_realization
 from beamparticle.campaigns.realization import Realization
@@ -275,14 +275,10 @@ def calibrate(
 
     with ThreadPoolExecutor(max_workers=len(models)) as pool:
         futures = [pool.submit(search, m) for m in models]
-        try:
+        with cancelled_on_error(executor):  # a signal: the searches' batches end at once
             for future in as_completed(futures):
                 if future.exception() is not None:
                     stop.set()  # the other searches end after their running batch
-        except BaseException:  # a signal: the searches' batches end at once
-            stop.set()
-            executor.cancel()
-            raise
         errors = [f.exception() for f in futures if f.exception() is not None]
         failures = [e for e in errors if not isinstance(e, _Stopped)]
         if failures:

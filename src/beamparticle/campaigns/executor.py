@@ -23,7 +23,8 @@ from __future__ import annotations
 import threading
 import uuid
 from collections import Counter
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -36,7 +37,7 @@ from beamparticle.campaigns.realization import (
 )
 from beamparticle.progress import NullProgress, Progress
 
-__all__ = ["CampaignCancelled", "RealizationExecutor", "GroupOutcome"]
+__all__ = ["CampaignCancelled", "RealizationExecutor", "GroupOutcome", "cancelled_on_error"]
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,17 @@ class GroupOutcome:
 
 class CampaignCancelled(Exception):
     """The executor was cancelled: the batch ended before its realizations."""
+
+
+@contextmanager
+def cancelled_on_error(executor: RealizationExecutor) -> Iterator[None]:
+    """Cancel `executor`'s tasks if the block raises (a signal: Ctrl-C, SIGTERM), so that
+    the threads waiting on its batches end at once instead of at their batch's end."""
+    try:
+        yield
+    except BaseException:
+        executor.cancel()
+        raise
 
 
 def _failure(realization: Realization, error: BaseException) -> RealizationOutcome:

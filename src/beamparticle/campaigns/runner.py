@@ -14,16 +14,15 @@ from __future__ import annotations
 import logging
 import shutil
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
-from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 
 from beamparticle.campaigns.aggregate import CampaignStatistics, aggregate
 from beamparticle.campaigns.calibration import ModelCalibration, calibrate, write_calibration
 from beamparticle.campaigns.cluster import campaign_client
-from beamparticle.campaigns.executor import GroupOutcome, RealizationExecutor
+from beamparticle.campaigns.executor import GroupOutcome, RealizationExecutor, cancelled_on_error
 from beamparticle.campaigns.figures import plot_mean_curves, plot_peaks, plot_time_statistics
 from beamparticle.campaigns.outputs import (
     summary_data,
@@ -207,18 +206,6 @@ def run_campaign(
     return _run(campaign, out, client, resumed, started, progress, on_group)
 
 
-@contextmanager
-def _cancelled_on_signal(executor: RealizationExecutor) -> Iterator[None]:
-    """Cancel `executor`'s tasks if the block raises (a signal: Ctrl-C, SIGTERM), so
-    that the threads waiting on their batches end at once instead of at the batch's
-    end."""
-    try:
-        yield
-    except BaseException:
-        executor.cancel()
-        raise
-
-
 def _run(campaign, out, client, resumed, started, progress, on_group) -> CampaignOutcome:
     start_output(campaign, out, resumed=resumed)
     executor = RealizationExecutor(
@@ -228,7 +215,7 @@ def _run(campaign, out, client, resumed, started, progress, on_group) -> Campaig
     calibrated = campaign.calibrated_models
     free = [m.name for m in campaign.models if m.name not in calibrated]
     # the models that are not calibrated run their cases during the calibration
-    with ThreadPoolExecutor(max_workers=1) as pool, _cancelled_on_signal(executor):
+    with ThreadPoolExecutor(max_workers=1) as pool, cancelled_on_error(executor):
         free_outcomes = pool.submit(
             executor.run, _case_runs(campaign, out, free, ()), description="realizations"
         )
