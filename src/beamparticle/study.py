@@ -97,7 +97,9 @@ class Study:
     (coarser cells or elements, fewer steps) that ``--quick`` runs; it is applied once,
     by :func:`run_study`, and the config as run is what ``summary.json`` records.
     Studies with a ``[shrinkage]`` section also accept ``drying_solver=`` in `run`
-    (see :func:`run_study`).
+    (see :func:`run_study`); those with `shares_stages` accept ``stage_checkpoints=``
+    too (a :class:`~beamparticle.lattice.bending.StageCheckpoints`: a lattice's
+    shrinkage stage shared by the runs of the same mesh and drying).
     """
 
     name: str
@@ -106,6 +108,7 @@ class Study:
     description: str = ""
     quick: Callable[[Any], Any] | None = None
     size: Callable[[Any], ProblemSize] | None = None
+    shares_stages: bool = False
 
     def quick_config(self, config):
         """Return the quick version of `config` (validated; the same if none is defined)."""
@@ -216,6 +219,7 @@ def run_study(
     progress: Progress | None = None,
     limits: SizeLimits | None = None,
     drying_solver: Callable | None = None,
+    stage_checkpoints=None,
 ) -> RunOutcome:
     """Run the study described by the validated `config` into the directory `out`.
 
@@ -228,6 +232,8 @@ def run_study(
     ``[shrinkage] source = "drying"`` (a callable ``(specimen, drying_config, *,
     progress) -> DryingResult``; a campaign passes one that reads a drying computed
     once for all its realizations); it is passed on to the study only when given.
+    `stage_checkpoints` is passed on to a study with :attr:`Study.shares_stages` when
+    given (and ignored by the others): its runs share their shrinkage stage.
     """
     from beamparticle.info import versions
     from beamparticle.io.rundir import RunDirectory
@@ -246,6 +252,8 @@ def run_study(
         started = time.perf_counter()
         logger.info("running study %s into %s", study.name, run_dir.final)
         shared = {} if drying_solver is None else {"drying_solver": drying_solver}
+        if stage_checkpoints is not None and study.shares_stages:
+            shared["stage_checkpoints"] = stage_checkpoints
         results = study.run(config, run_dir, progress=progress, **shared)
         wall_time = time.perf_counter() - started
         summary = {

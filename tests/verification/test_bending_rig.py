@@ -464,3 +464,110 @@ def test_a_hinged_plate_that_lets_go_keeps_its_turn(lattice):
     assert abs(kept) > 1e-5  # rad
     assert kept == pytest.approx(beneath, rel=0.05)
     assert solver.u[theta] == pytest.approx(kept, rel=1e-6)  # the hinge carries nothing
+
+
+# ---------------------------------------------------------------- a shared shrinkage stage
+# A run that goes on from another run's checkpoint of the shrinkage stage gives the same
+# results, bit for bit, as a run that computes the stage itself.
+
+
+class Store:
+    """A checkpoint store in memory that counts what it is asked."""
+
+    def __init__(self):
+        self.kept: dict[str, bytes] = {}
+        self.loaded = self.saved = 0
+
+    def load(self, key):
+        found = self.kept.get(key)
+        self.loaded += found is not None
+        return found
+
+    def save(self, key, checkpoint):
+        self.saved += 1
+        self.kept[key] = checkpoint
+
+
+def same_results(a, b, name="result"):
+    """Two results (their arrays, numbers and the states they hold) equal, bit for bit."""
+    if dataclasses.is_dataclass(a):
+        assert type(a) is type(b), name
+        for field in dataclasses.fields(a):
+            same_results(getattr(a, field.name), getattr(b, field.name), field.name)
+    elif isinstance(a, np.ndarray):
+        assert a.dtype == b.dtype and a.shape == b.shape, name
+        assert np.array_equal(a, b, equal_nan=a.dtype.kind == "f"), name
+    elif isinstance(a, dict):
+        assert a.keys() == b.keys(), name
+        for key in a:
+            same_results(a[key], b[key], f"{name}[{key}]")
+    else:
+        assert a == b, name
+
+
+@pytest.fixture(scope="module")
+def lattice4():
+    return rig_lattice(4)
+
+
+@pytest.fixture(scope="module")
+def eigenstrain4(lattice4):
+    return dried(lattice4, surface=-1e-3)
+
+
+def test_a_notched_run_from_the_unnotched_runs_shrinkage_equals_its_own(lattice4, eigenstrain4):
+    store = Store()
+    unnotched, _ = bend(lattice4, BEAM, eigenstrain=eigenstrain4, checkpoints=store)
+    assert (store.saved, store.loaded) == (1, 0)
+    notched, setup = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, checkpoints=store)
+    assert (store.saved, store.loaded) == (1, 1)  # the stage was taken, not computed
+    alone, _ = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4)
+    assert np.count_nonzero(alone.broken_stage == "shrinkage") > 5  # drying broke beams
+    assert setup.notch_beams.size and "notch" in set(alone.stage)
+    same_results(notched, alone)
+    # and the unnotched run that kept the checkpoint is the run without a store
+    same_results(unnotched, bend(lattice4, BEAM, eigenstrain=eigenstrain4)[0])
+
+
+def test_another_shrinkage_mesh_or_law_is_another_fingerprint(lattice4, eigenstrain4):
+    store = Store()
+    bend(lattice4, BEAM, eigenstrain=eigenstrain4, checkpoints=store)
+    bend(lattice4, NOTCHED, eigenstrain=1.01 * eigenstrain4, checkpoints=store)
+    other = rig_lattice(5)
+    bend(other, NOTCHED, eigenstrain=dried(other, surface=-1e-3), checkpoints=store)
+    # the notch cut before drying changes the stage itself
+    bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, notch_before=True, checkpoints=store)
+    assert (store.saved, store.loaded) == (4, 0)
+    assert len(store.kept) == 4
+
+
+def test_a_resumed_solver_runs_only_the_stages_left_and_refuses_others(lattice4, eigenstrain4):
+    setup = lattice_bending_setup(lattice4, BEAM, LAYOUT)
+    loading = LatticeBendingLoading(max_displacement=2e-4)
+    stages = lattice_bending_stages(setup, loading, shrinkage=True)
+
+    def solver():
+        return FractureSolver(
+            lattice4,
+            CRITERION,
+            ContactLaw(0.3),
+            extra_bodies=("a", "b", "c"),
+            beam_eigenstrain=eigenstrain4,
+        )
+
+    first = solver()
+    key = first.fingerprint(stages[:1])
+    kept = []
+    first.run(stages, after_stage=lambda stage: kept.append(first.checkpoint()))
+    assert len(kept) == len(stages)
+    second = solver()
+    assert second.fingerprint(stages[:1]) == key
+    second.resume(kept[0])
+    with pytest.raises(ValueError, match="shrinkage"):
+        second.run(stages[1:])
+    events = len(second.events)
+    result = second.run(stages)
+    assert len(result.stage) > events
+    assert np.array_equal(result.force, first._result().force)
+    with pytest.raises(ValueError, match="before the run"):
+        second.fingerprint(stages[:1])

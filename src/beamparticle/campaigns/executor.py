@@ -9,8 +9,12 @@ raised, or its worker died) is an outcome like the others: it never stops the ba
 The longest tasks go first, so that none is left to run alone at the end: each task's
 dask priority is the mean wall time of the realizations of its model computed so far
 (the calibration's tell the cases'), and within a batch the realizations that read a
-drying (their shrinkage stage makes them the longest) are submitted first, after the
-dryings they wait for. The order changes when a realization runs, never what it gives.
+drying (their shrinkage stage makes them the longest) go first, after the dryings they
+wait for, and then the order given (both are part of the priority: dask runs tasks of
+equal priority in no set order); of the lattice realizations of one model and seed that read the
+same drying, the first runs before the others, which may then share its shrinkage stage
+(:mod:`~beamparticle.campaigns.stage_cache`). The order changes when a realization
+runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
 over. :meth:`RealizationExecutor.cancel` (a signal received by the campaign) cancels
@@ -38,6 +42,9 @@ from beamparticle.campaigns.realization import (
 from beamparticle.progress import NullProgress, Progress
 
 __all__ = ["CampaignCancelled", "RealizationExecutor", "GroupOutcome", "cancelled_on_error"]
+
+#: the priorities of one model's mean run time (s): the order of a batch breaks the ties
+_TIE_SLOTS = 1_000_000
 
 
 @dataclass(frozen=True)
@@ -111,11 +118,25 @@ class RealizationExecutor:
         if futures:
             self.client.cancel(futures)
 
-    def _priority(self, realization: Realization) -> int:
-        """The dask priority of `realization`: its model's mean run time so far (s)."""
+    def _mean_seconds(self, realization: Realization) -> int:
+        """The mean run time (s) of the realizations of `realization`'s model so far."""
         with self._lock:
             times = self._seconds.get(realization.model, ())
             return round(sum(times) / len(times)) if times else 0
+
+    def _priorities(self, ordered: Sequence[Realization]) -> dict[str, int]:
+        """The dask priority of each realization of `ordered` (the order of submission):
+        its model's mean run time, the earlier first among equals.
+
+        Dask breaks ties between tasks of equal priority in no set order (seen: the
+        last submitted first), so the order is part of the priority.
+        """
+        if len(ordered) >= _TIE_SLOTS:
+            raise ValueError(f"at most {_TIE_SLOTS - 1} realizations per batch")
+        return {
+            r.name: self._mean_seconds(r) * _TIE_SLOTS + (_TIE_SLOTS - 1 - position)
+            for position, r in enumerate(ordered)
+        }
 
     def _threads(self) -> int:
         return max(1, sum(self.client.nthreads().values()))
@@ -162,14 +183,22 @@ class RealizationExecutor:
         for group in groups:
             self._report_if_over(group, groups, over, realizations, outcomes)
         token = uuid.uuid4().hex[:8]
-        priorities = {r.name: self._priority(r) for r in pending}
+        # those with a shrinkage stage first (a stable sort: the given order otherwise)
+        ordered = sorted(pending, key=lambda r: r.drying is None)
+        priorities = self._priorities(ordered)
         # a drying goes before every task of the batch: those that read it wait for it
         dryings = self._submit_dryings(pending, token, max(priorities.values(), default=0) + 1)
         futures = {}
-        # those with a shrinkage stage first (a stable sort: the given order otherwise)
-        for realization in sorted(pending, key=lambda r: r.drying is None):
+        # the first realization of a model, seed and drying runs the shrinkage stage
+        # that the others may share (:mod:`.stage_cache`): they wait for it
+        first_drier = {}
+        for realization in ordered:
             drying = realization.drying
             after = [dryings[drying.key]] if drying is not None and drying.key in dryings else []
+            if realization.shares_stages:
+                same = (realization.model, realization.seed, drying.key)
+                if same in first_drier:
+                    after.append(first_drier[same])
             future = self.client.submit(
                 run_realization,
                 realization,
@@ -180,6 +209,8 @@ class RealizationExecutor:
                 priority=priorities[realization.name],
             )
             futures[future] = realization
+            if realization.shares_stages:
+                first_drier.setdefault(same, future)
         dryings_and_runs = [*futures, *dryings.values()]
         with self._lock:
             self._futures.update(dryings_and_runs)

@@ -4,6 +4,8 @@ Layout of ``OUT/``::
 
     campaign.json                           the resolved campaign (checked on resume)
     shared/drying-<hash>.npz                the FE dryings, one per specimen and [drying]
+    shared/stage-<fingerprint>.pkl          the lattice shrinkage stages, one per seed and
+                                            drying (the notch is cut after it)
     calibration/<model>/eval-<k>/seed-<n>/  the runs of each calibration evaluation
     cases/<case>/<model>/seed-<n>/          the runs of the cases
 
@@ -20,6 +22,7 @@ from beamparticle.campaigns.drying_cache import drying_input_of
 from beamparticle.campaigns.realization import Realization, config_as_run
 from beamparticle.campaigns.resolve import Campaign
 from beamparticle.sections import with_updates
+from beamparticle.study import get_study
 
 __all__ = ["realizations_of", "case_group", "SHARED", "CASES", "CALIBRATION"]
 
@@ -51,6 +54,7 @@ def realizations_of(
         base = with_updates(base, updates)
     quick = campaign.study_quick
     drying = drying_input_of(config_as_run(base, quick))
+    shares_stages = drying is not None and get_study(base.study).shares_stages
     setup = campaign.model(model)
     realizations = []
     for k, seed in enumerate(setup.seeds):
@@ -65,6 +69,7 @@ def realizations_of(
                 quick=quick,
                 directory=out / group / f"seed-{seed}",
                 drying=drying,
+                shares_stages=shares_stages,
             )
         )
     return realizations

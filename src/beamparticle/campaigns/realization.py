@@ -20,6 +20,7 @@ from typing import Literal
 from pydantic import BaseModel
 
 from beamparticle.campaigns.drying_cache import DryingInput, SharedDrying
+from beamparticle.campaigns.stage_cache import SharedStages
 from beamparticle.study import get_study, run_study
 
 __all__ = [
@@ -61,6 +62,9 @@ class Realization:
         Its run directory (absolute).
     drying : DryingInput or None
         The shared FE drying it reads, if any.
+    shares_stages : bool
+        Whether its lattice shrinkage stage may be shared with the realizations of the
+        same seed and drying (:mod:`~beamparticle.campaigns.stage_cache`).
     """
 
     group: str
@@ -71,6 +75,7 @@ class Realization:
     quick: bool
     directory: Path
     drying: DryingInput | None = None
+    shares_stages: bool = False
 
     @property
     def name(self) -> str:
@@ -123,14 +128,17 @@ def is_complete(realization: Realization) -> bool:
 def run_realization(realization: Realization, shared: Path, *_after) -> RealizationOutcome:
     """Run `realization` (a dask task) and return its outcome; never raises.
 
-    `shared` is the directory of the shared dryings; the arguments `_after` (the
-    dryings it reads) only order the task after theirs. The run uses one BLAS thread
-    whatever the worker's environment.
+    `shared` is the directory of the shared dryings and shrinkage stages
+    (:class:`~beamparticle.campaigns.stage_cache.SharedStages`); the arguments `_after`
+    (the dryings it reads, the realization that runs its shrinkage stage first) only
+    order the task after theirs. The run uses one BLAS thread whatever the worker's
+    environment.
     """
     from threadpoolctl import threadpool_limits
 
     started = time.perf_counter()
     solver = None if realization.drying is None else SharedDrying(Path(shared))
+    stages = SharedStages(Path(shared)) if realization.shares_stages else None
     try:
         with threadpool_limits(limits=1):
             run_study(
@@ -139,6 +147,7 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
                 quick=realization.quick,
                 overwrite=True,
                 drying_solver=solver,
+                stage_checkpoints=stages,
             )
     except Exception as error:  # a failed realization is reported, the campaign goes on
         message = " ".join(f"{type(error).__name__}: {error}".split())

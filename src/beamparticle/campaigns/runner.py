@@ -36,6 +36,7 @@ from beamparticle.campaigns.realization import Realization, RealizationOutcome, 
 from beamparticle.campaigns.report import report_text
 from beamparticle.campaigns.resolve import Campaign
 from beamparticle.campaigns.resume import check_output, start_output
+from beamparticle.campaigns.stage_cache import SharedStages
 from beamparticle.io.summary import write_json
 from beamparticle.progress import NullProgress, Progress
 
@@ -244,6 +245,8 @@ def _run(campaign, out, client, resumed, started, progress, on_group) -> Campaig
             )
     statistics = aggregate(groups, campaign.file.reference)
     failures = [o for o in outcomes if o.status == "failed"]
+    if not failures:  # the shrinkage stages kept for the runs that share them are done
+        SharedStages(out / SHARED).clear()
     _write_outputs(campaign, out, statistics, calibrations, failures)
     wall_time = time.perf_counter() - started
     write_json(

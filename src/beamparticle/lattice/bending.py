@@ -51,12 +51,18 @@ by ``1 / (1 + phi)`` at the end of it, before the notch is cut and the test runs
 the instantaneous stiffness.
 
 The lattice is built for the unnotched rectangle, so notched and unnotched cases with
-the same seed share their mesh.
+the same seed share their mesh. With the notch cut after drying they share their
+shrinkage stage too: given a :class:`StageCheckpoints` store, a run keeps the solver's
+state at the end of that stage under the stage's
+:meth:`~beamparticle.lattice.fracture.FractureSolver.fingerprint`, and a run with the
+same fingerprint (the same mesh, laws, eigenstrains and stage) goes on from it instead
+of computing it again, with the same results bit for bit.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import numpy as np
 import shapely
@@ -78,6 +84,7 @@ __all__ = [
     "lattice_bending_setup",
     "lattice_bending_stages",
     "run_lattice_bending",
+    "StageCheckpoints",
     "CONTROLS",
     "PLATES",
     "PLATE_ROTATIONS",
@@ -93,6 +100,16 @@ GRAVITY = 9.80665
 CONTROLS = ("auto", "displacement", "crack_opening")
 #: how the plates may turn: about a hinge at their centre, or not at all
 PLATE_ROTATIONS = ("hinged", "square")
+
+
+class StageCheckpoints(Protocol):
+    """Where runs keep the solver's state at the end of a shared stage, by fingerprint."""
+
+    def load(self, key: str) -> bytes | None:
+        """The checkpoint stored under `key`, or None."""
+
+    def save(self, key: str, checkpoint: bytes) -> None:
+        """Store `checkpoint` under `key`."""
 
 
 @dataclass(frozen=True)
@@ -405,6 +422,7 @@ def run_lattice_bending(
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
+    checkpoints: StageCheckpoints | None = None,
 ) -> tuple[FractureResult, LatticeBendingSetup]:
     """Run the shrinkage stage (if `beam_eigenstrain` is given), the notch cut and the test.
 
@@ -415,7 +433,8 @@ def run_lattice_bending(
     `support_friction` is the Coulomb coefficient of the left support (0: none);
     `density` (kg/m^3) the beam's, for its weight on the supports (0: weightless);
     `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`); `softening` the
-    saw-tooth law of the beams (None: brittle).
+    saw-tooth law of the beams (None: brittle); `checkpoints` a store of shrinkage
+    stages shared by runs (see the module docstring; None: the run computes its own).
     """
     setup = lattice_bending_setup(
         lattice,
@@ -445,5 +464,17 @@ def run_lattice_bending(
         notch_before=notch_before,
         creep_coefficient=creep_coefficient,
     )
-    result = solver.run(stages)
-    return result, setup
+    if checkpoints is None or beam_eigenstrain is None:
+        return solver.run(stages), setup
+    shared = stages[:1]  # the shrinkage stage
+    key = solver.fingerprint(shared)
+    stored = checkpoints.load(key)
+    if stored is not None:
+        solver.resume(stored)
+        return solver.run(stages), setup
+
+    def keep(stage: Stage) -> None:
+        if stage is shared[0]:
+            checkpoints.save(key, solver.checkpoint())
+
+    return solver.run(stages, after_stage=keep), setup

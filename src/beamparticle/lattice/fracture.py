@@ -34,11 +34,15 @@ creep relaxation of stresses took (zero without creep).
 from __future__ import annotations
 
 import hashlib
+import io
 import logging
+import pickle
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 
 import numpy as np
+import scipy.sparse as sp
 from threadpoolctl import threadpool_limits
 
 from beamparticle.lattice.active_set import ContactChanges, contact_changes
@@ -92,6 +96,20 @@ _AT_STRENGTH = 1e-9
 #: a solved state that moves a cell by more than this fraction of the lattice's
 #: smallest side is taken for a free motion (see `FractureSolver._bounded`)
 _NEAR_MECHANISM_DISPLACEMENT = 1.0
+
+
+def _digest(part) -> bytes:
+    """A hash of an object's pickle (its content)."""
+    return hashlib.blake2b(pickle.dumps(part, protocol=5), digest_size=16).digest()
+
+
+def _pickled(state, persistent_id) -> bytes:
+    """`state` pickled, the objects that `persistent_id` names replaced by their names."""
+    stream = io.BytesIO()
+    pickler = pickle.Pickler(stream, protocol=5)
+    pickler.persistent_id = persistent_id
+    pickler.dump(state)
+    return stream.getvalue()
 
 
 @dataclass(frozen=True)
@@ -213,6 +231,7 @@ class FractureSolver:
                 lattice.beam_modulus, lattice.beam_length, criterion.critical_strain
             )
         self._pending_kind = "break"
+        self._stages_done: list[str] = []  # the names of the stages run
         self.creep = 0.0
         self.broken_order: list[int] = []
         self.broken_stage: list[str] = []
@@ -263,18 +282,105 @@ class FractureSolver:
         return False
 
     # ------------------------------------------------------------------ driver
-    def run(self, stages: list[Stage]) -> FractureResult:
-        """Run the stages in order and return the result (also when stopped early)."""
+    def run(
+        self, stages: list[Stage], *, after_stage: Callable[[Stage], None] | None = None
+    ) -> FractureResult:
+        """Run the stages in order and return the result (also when stopped early).
+
+        The stages that a solver given a :meth:`resume` has run are not run again (they
+        must be the first of `stages`). `after_stage(stage)` is called when a stage is
+        over (also when it stopped the run), where :meth:`checkpoint` may be taken.
+        """
+        done = self._stages_done
+        if [stage.name for stage in stages[: len(done)]] != done:
+            raise ValueError(f"the run has done the stages {done}, not the first of these")
         with threadpool_limits(1, user_api="blas"):
             try:
-                for stage in stages:
-                    if not self._run_stage(stage):
+                for stage in stages[len(done) :]:
+                    if self.stop_reason is not None:
+                        break
+                    going_on = self._run_stage(stage)
+                    self._stages_done.append(stage.name)
+                    if after_stage is not None:
+                        after_stage(stage)
+                    if not going_on:
                         break
             except SingularMatrixError as error:
                 self._stop_on_mechanism(error)
         if self.stop_reason is None:
             self._stop(stages[-1].end_reason, f"the end of stage {stages[-1].name}")
         return self._result()
+
+    # ------------------------------------------------------------------ checkpoints
+    def fingerprint(self, stages: list[Stage]) -> str:
+        """A hash (32 hex digits) of what running `stages` from the start depends on.
+
+        Two solvers with the same fingerprint go through the same states on these
+        stages: the lattice, the laws, the eigenstrains, the options and the stages.
+        The body force counts only if a stage loads it (its ``body_rate``). Taken
+        before :meth:`run`, and before :meth:`checkpoint` and :meth:`resume`.
+        """
+        if self.events:
+            raise ValueError("a fingerprint is taken before the run")
+        # the large parts that the inputs fix, which a checkpoint refers to by name
+        self._fixed_parts = {name: (part, _digest(part)) for name, part in self._large_parts()}
+        state = self._checkpointed_state()
+        if not any(stage.body_rate for stage in stages):
+            state.pop("body_force")
+        by_content = {id(part): digest for part, digest in self._fixed_parts.values()}
+        return hashlib.blake2b(
+            _pickled((state, stages), lambda obj: by_content.get(id(obj))), digest_size=16
+        ).hexdigest()
+
+    def checkpoint(self) -> bytes:
+        """The state of the run between two stages (in `run`'s `after_stage`), as bytes.
+
+        :meth:`resume` on a solver built with the same inputs (the same
+        :meth:`fingerprint`) goes on from it: the rest of its run is the same, bit for
+        bit, as if it had run these stages itself. The lattice and the network's
+        operators that the run left as they were are not in it, only their names.
+        """
+        state = self._checkpointed_state()
+        state.pop("body_force")
+        named = {
+            id(part): name
+            for name, (part, digest) in self._fixed_parts_or_raise().items()
+            if _digest(part) == digest
+        }
+        return _pickled(state, lambda obj: named.get(id(obj)))
+
+    def resume(self, checkpoint: bytes) -> None:
+        """Take the state of `checkpoint` (:meth:`checkpoint`): :meth:`run` goes on from
+        it. This solver keeps its own reporters and body force."""
+        parts = self._fixed_parts_or_raise()
+        unpickler = pickle.Unpickler(io.BytesIO(checkpoint))
+        unpickler.persistent_load = lambda name: parts[name][0]
+        self.__dict__.update(unpickler.load())
+
+    def _checkpointed_state(self) -> dict:
+        """The solver's attributes but its reporters and the stage's factorisation."""
+        if self._system is not None:  # the counts of the stage over
+            self._solves += self._system.n_solves
+            self._factorizations += self._system.n_factorizations
+            self._system = None
+        return {
+            name: value
+            for name, value in self.__dict__.items()
+            if name not in ("progress", "observer", "_system", "_fixed_parts")
+        }
+
+    def _large_parts(self):
+        """(name, object): the lattice and the arrays and matrices of the network."""
+        yield "lattice", self.lattice
+        for name, value in vars(self.network).items():
+            if isinstance(value, np.ndarray | sp.spmatrix | sp.sparray) or name == "facet_points":
+                yield f"network.{name}", value
+
+    def _fixed_parts_or_raise(self) -> dict:
+        parts = getattr(self, "_fixed_parts", None)
+        if parts is None:
+            raise ValueError("take the solver's fingerprint first")
+        return parts
 
     def _stop_on_mechanism(self, error: SingularMatrixError) -> None:
         """Stop on a free motion (:func:`~beamparticle.lattice.stop_rules.stop_on_free_motion`)."""

@@ -127,8 +127,14 @@ def quick(config: BendingStudyConfig) -> BendingStudyConfig:
     return quick_cells(config, **wider, **quick_drying(config))
 
 
-def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) -> dict:
-    """Build the lattice, run shrinkage and bending, write curves, patterns and VTU."""
+def run(
+    config: BendingStudyConfig, run_dir, *, progress, drying_solver=None, stage_checkpoints=None
+) -> dict:
+    """Build the lattice, run shrinkage and bending, write curves, patterns and VTU.
+
+    `stage_checkpoints` (a :class:`~beamparticle.lattice.bending.StageCheckpoints`)
+    shares the shrinkage stage with the runs of the same mesh and drying.
+    """
     rng = np.random.default_rng(config.seed)
     specimen = config.specimen.to_specimen()
     unnotched = specimen.without_notch()
@@ -163,6 +169,7 @@ def run(config: BendingStudyConfig, run_dir, *, progress, drying_solver=None) ->
             backend=config.solver.backend, max_events=config.loading.max_events
         ),
         progress=progress,
+        checkpoints=stage_checkpoints,
     )
     if np.count_nonzero(result.of_stage("bending")) <= 1:
         # a run that stopped before its test (or at its first state) has no curve: a
@@ -300,4 +307,5 @@ STUDY = Study(
     "three-point bending of a lattice beam, optionally after shrinkage",
     quick=quick,
     size=lambda config: with_drying(lattice_size(config), config),
+    shares_stages=True,
 )

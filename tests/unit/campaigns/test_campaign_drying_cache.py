@@ -6,6 +6,7 @@ from beamparticle.campaigns import drying_cache
 from beamparticle.campaigns.drying_cache import DryingInput, load_drying, save_drying
 from beamparticle.campaigns.resolve import load_campaign
 from beamparticle.campaigns.runner import run_campaign
+from beamparticle.campaigns.stage_cache import SharedStages
 from beamparticle.drying import DryingConfig, simulate_drying
 from beamparticle.geometry.specimen import Specimen
 from beamparticle.sections import with_updates
@@ -65,6 +66,19 @@ def test_one_drying_per_specimen_and_section(tmp_path, monkeypatch, thread_clien
 
     monkeypatch.setattr(drying_cache, "simulate_drying", counting)
     monkeypatch.setattr(study_shrinkage, "simulate_drying", forbidden)
+    kept, taken = [], []
+    load, save = SharedStages.load, SharedStages.save
+
+    def saving(store, key, checkpoint):
+        kept.append(key)
+        save(store, key, checkpoint)
+
+    def loading(store, key):
+        taken.append(key)
+        return load(store, key)
+
+    monkeypatch.setattr(SharedStages, "save", saving)
+    monkeypatch.setattr(SharedStages, "load", loading)
     campaign = load_campaign(path)
     outcome = run_campaign(campaign, tmp_path / "out", client=thread_client)
     assert outcome.computed == 8 and not outcome.failures
@@ -73,7 +87,13 @@ def test_one_drying_per_specimen_and_section(tmp_path, monkeypatch, thread_clien
     assert sorted(computed) == [864000.0, 1728000.0]
     assert not in_the_runs
     assert len(list((tmp_path / "out" / "shared").glob("drying-*.npz"))) == 2
-    # a realization that read the stored drying equals one that computed its own
+    # their lattice shrinkage stage too (the notch is cut after it): one per seed for
+    # both cases, and one per seed for dried_longer; the files go when all succeeded
+    assert len(set(kept)) == len(kept) == 4
+    assert len(taken) == 6 and len(set(taken)) == 4  # dried_notched found theirs
+    assert not list((tmp_path / "out" / "shared").glob("stage-*.pkl"))
+    # a realization that read the stored drying and shrinkage stage equals one that
+    # computed its own
     monkeypatch.undo()
     alone = with_updates(campaign.config("dried_notched", "lattice"), {"seed": 2})
     run_study(alone, tmp_path / "alone")

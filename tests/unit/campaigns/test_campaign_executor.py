@@ -40,19 +40,32 @@ class RecordingClient:
 
     def __init__(self):
         self.submitted = []
+        self.futures = []
 
     def nthreads(self):
         return {"worker": 1}
 
     def submit(self, function, *arguments, key, pure, priority=0):
         self.submitted.append((key.rsplit("-", 1)[0], priority))
-        return DoneFuture(function(*arguments))
+        future = DoneFuture(function(*arguments))
+        future.key = key.rsplit("-", 1)[0]
+        future.after = [a.key for a in arguments[2:] if isinstance(a, DoneFuture)]
+        self.futures.append(future)
+        return future
 
 
-def realization(tmp_path, model, case, seed, drying=None):
+def realization(tmp_path, model, case, seed, drying=None, shares_stages=False):
     group = f"cases/{case}/{model}"
     return Realization(
-        group, case, model, seed, None, False, tmp_path / group / f"seed-{seed}", drying
+        group,
+        case,
+        model,
+        seed,
+        None,
+        False,
+        tmp_path / group / f"seed-{seed}",
+        drying,
+        shares_stages,
     )
 
 
@@ -69,6 +82,11 @@ def client(monkeypatch):
     return RecordingClient()
 
 
+def order_of(submitted):
+    """The task names from the highest dask priority to the lowest."""
+    return [name for name, _ in sorted(submitted, key=lambda item: -item[1])]
+
+
 def test_longest_realizations_are_given_the_highest_priority(client, tmp_path):
     executor = RealizationExecutor(client, tmp_path / "shared")
     dried = Drying("abc")
@@ -76,8 +94,10 @@ def test_longest_realizations_are_given_the_highest_priority(client, tmp_path):
     first.append(realization(tmp_path, "continuum", "unnotched", 1))
     outcomes = executor.run(first, description="calibration")
     assert [o.realization for o in outcomes] == first
-    # nothing measured yet: every task has the default priority
-    assert [p for _, p in client.submitted] == [0, 0]
+    # nothing measured yet: the order given, as priorities (dask breaks ties in no set
+    # order)
+    assert order_of(client.submitted) == [r.name for r in first]
+    assert len({p for _, p in client.submitted}) == 2
     client.submitted.clear()
     batch = [
         realization(tmp_path, "lattice", "notched", 1),
@@ -85,17 +105,54 @@ def test_longest_realizations_are_given_the_highest_priority(client, tmp_path):
         realization(tmp_path, "lattice", "dried", 2, dried),
         realization(tmp_path, "continuum", "notched", 1),
         realization(tmp_path, "continuum", "dried", 1, dried),
+        realization(tmp_path, "continuum", "notched_dried", 1, dried),
     ]
     outcomes = executor.run(batch, description="cases")
     assert [o.realization for o in outcomes] == batch  # the outcomes in the order given
-    assert client.submitted == [
-        ("drying-abc", 301),  # the drying before all that wait for it
-        ("cases/dried/lattice/seed-1", 2),
-        ("cases/dried/lattice/seed-2", 2),
-        ("cases/dried/continuum/seed-1", 300),
-        ("cases/notched/lattice/seed-1", 2),
-        ("cases/notched/continuum/seed-1", 300),
+    # the drying before all that wait for it; then the model that took 300 s before the
+    # one that took 2 s; within a model, the realizations that read the drying first,
+    # then the order given
+    assert order_of(client.submitted) == [
+        "drying-abc",
+        "cases/dried/continuum/seed-1",
+        "cases/notched_dried/continuum/seed-1",
+        "cases/notched/continuum/seed-1",
+        "cases/dried/lattice/seed-1",
+        "cases/dried/lattice/seed-2",
+        "cases/notched/lattice/seed-1",
     ]
+    assert len({p for _, p in client.submitted}) == len(batch) + 1  # no ties
+
+
+def test_realizations_of_one_seed_and_drying_wait_for_the_first_to_share_its_stage(
+    client, tmp_path
+):
+    executor = RealizationExecutor(client, tmp_path / "shared")
+    dried, other = Drying("abc"), Drying("def")
+    batch = [
+        realization(tmp_path, "lattice", "dried", 1, dried, True),
+        realization(tmp_path, "lattice", "dried", 2, dried, True),
+        realization(tmp_path, "lattice", "dried_notched", 1, dried, True),
+        realization(tmp_path, "lattice", "dried_notched", 2, dried, True),
+        realization(tmp_path, "lattice", "dried_longer", 1, other, True),
+        realization(tmp_path, "continuum", "dried", 1, dried),
+        realization(tmp_path, "continuum", "dried_notched", 1, dried),
+    ]
+    executor.run(batch, description="cases")
+    after = {future.key: future.after for future in client.futures}
+    assert after["cases/dried_notched/lattice/seed-1"] == [
+        "drying-abc",
+        "cases/dried/lattice/seed-1",
+    ]
+    assert after["cases/dried_notched/lattice/seed-2"] == [
+        "drying-abc",
+        "cases/dried/lattice/seed-2",
+    ]
+    # the first of each seed and drying waits for its drying only
+    assert after["cases/dried/lattice/seed-1"] == ["drying-abc"]
+    assert after["cases/dried_longer/lattice/seed-1"] == ["drying-def"]
+    # the FE model shares no stage: its cases do not wait for each other
+    assert after["cases/dried_notched/continuum/seed-1"] == ["drying-abc"]
 
 
 def test_a_cancelled_executor_ends_its_batch_at_once(thread_client, tmp_path, monkeypatch):
