@@ -5,10 +5,11 @@ lattice at 2 mm and 10 meshes, and the Mazars counterpart) twice in the same run
 local cluster of one worker and then of two, each into a fresh directory, and prints
 the wall times, the parallel efficiency ``T1 / (2 T2)`` and whether the two runs gave
 the same bits (they must). Target for the full study on the 2-core machine: under
-15 minutes with two workers. Measured on that machine: 1 worker 1,804 s, 2 workers
-1,054 s (speed-up 1.71, efficiency 86 %, the same bits).
+15 minutes with two workers. Measured on that machine: 1 worker 1,466 s, 2 workers
+881 s (speed-up 1.66, efficiency 83 %, the same bits); before the shared shrinkage
+stages and the ordered priorities, 1,804 s and 1,054 s.
 
-    python benchmarks/reference_study.py            # the full study (48 min: 30 + 18)
+    python benchmarks/reference_study.py            # the full study (39 min: 24 + 15)
     python benchmarks/reference_study.py --quick    # 4 mm cells, 3 meshes, 28 days
 """
 
