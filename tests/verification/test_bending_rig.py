@@ -558,7 +558,7 @@ def test_a_resumed_solver_runs_only_the_stages_left_and_refuses_others(lattice4,
     first = solver()
     key = first.fingerprint(stages[:1])
     kept = []
-    first.run(stages, after_stage=lambda stage: kept.append(first.checkpoint()))
+    expected = first.run(stages, after_stage=lambda stage: kept.append(first.checkpoint()))
     assert len(kept) == len(stages)
     second = solver()
     assert second.fingerprint(stages[:1]) == key
@@ -568,6 +568,6 @@ def test_a_resumed_solver_runs_only_the_stages_left_and_refuses_others(lattice4,
     events = len(second.events)
     result = second.run(stages)
     assert len(result.stage) > events
-    assert np.array_equal(result.force, first._result().force)
+    assert np.array_equal(result.force, expected.force)
     with pytest.raises(ValueError, match="before the run"):
         second.fingerprint(stages[:1])

@@ -18,7 +18,6 @@ import dataclasses
 import hashlib
 import json
 import logging
-import os
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -28,6 +27,7 @@ from beamparticle.drying import DryingConfig, DryingResult, simulate_drying
 from beamparticle.drying.result import DryingStatistics
 from beamparticle.drying.solver import drying_problem
 from beamparticle.geometry.specimen import Specimen
+from beamparticle.io.rundir import write_atomically
 
 __all__ = ["DryingInput", "save_drying", "load_drying", "SharedDrying", "drying_input_of"]
 
@@ -86,20 +86,21 @@ def save_drying(result: DryingResult, drying: DryingInput, path: str | Path) -> 
     """Write `result`, the drying of `drying`, to the ``.npz`` file `path` (atomically)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    staged = path.with_name(f".{path.name}.{os.getpid()}.partial")
     statistics = dataclasses.asdict(result.statistics)
-    with staged.open("wb") as stream:
-        np.savez(
-            stream,
-            key=np.array(drying.key),
-            inputs=np.array(json.dumps(drying.config.model_dump(mode="json"))),
-            mesh_x=result.mesh.x,
-            mesh_y=result.mesh.y,
-            statistics=np.array(json.dumps(statistics)),
-            **{name: getattr(result, name) for name in _ARRAYS},
-        )
-    staged.replace(path)
-    return path
+
+    def write(staged: Path) -> None:
+        with staged.open("wb") as stream:
+            np.savez(
+                stream,
+                key=np.array(drying.key),
+                inputs=np.array(json.dumps(drying.config.model_dump(mode="json"))),
+                mesh_x=result.mesh.x,
+                mesh_y=result.mesh.y,
+                statistics=np.array(json.dumps(statistics)),
+                **{name: getattr(result, name) for name in _ARRAYS},
+            )
+
+    return write_atomically(path, write)
 
 
 def load_drying(drying: DryingInput, path: str | Path) -> DryingResult:

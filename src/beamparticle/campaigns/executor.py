@@ -11,10 +11,10 @@ dask priority is the mean wall time of the realizations of its model computed so
 (the calibration's tell the cases'), and within a batch the realizations that read a
 drying (their shrinkage stage makes them the longest) go first, after the dryings they
 wait for, and then the order given (both are part of the priority: dask runs tasks of
-equal priority in no set order); of the lattice realizations of one model and seed that read the
-same drying, the first runs before the others, which may then share its shrinkage stage
-(:mod:`~beamparticle.campaigns.stage_cache`). The order changes when a realization
-runs, never what it gives.
+equal priority in no set order). Of the lattice realizations of one model and seed
+that read the same drying, the first runs before the others, which may then share its
+shrinkage stage (:mod:`~beamparticle.campaigns.stage_cache`). The order changes when a
+realization runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
 over. :meth:`RealizationExecutor.cancel` (a signal received by the campaign) cancels

@@ -35,9 +35,7 @@ renamed over it (a campaign killed while writing leaves the earlier version):
 from __future__ import annotations
 
 import math
-import os
 import shutil
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -48,11 +46,11 @@ from beamparticle.campaigns.plan import case_group
 from beamparticle.campaigns.quantities import QUANTITIES
 from beamparticle.campaigns.realization import RealizationOutcome
 from beamparticle.campaigns.statistics import Estimate
+from beamparticle.io.rundir import write_atomically
 from beamparticle.io.summary import write_json
 from beamparticle.io.tables import write_csv
 
 __all__ = [
-    "write_atomically",
     "case_columns",
     "curve_columns",
     "time_statistics_columns",
@@ -64,14 +62,6 @@ __all__ = [
 
 #: the figure of a run shown as its crack pattern, the first that exists
 PATTERN_FIGURES = ("crack_pattern.png", "damage.png")
-
-
-def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
-    """Call ``write(temporary)`` then rename the temporary file to `path`."""
-    staged = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
-    write(staged)
-    staged.replace(path)
-    return path
 
 
 def _suffix(unit: str) -> str:

@@ -26,7 +26,6 @@ from beamparticle.campaigns.executor import GroupOutcome, RealizationExecutor, c
 from beamparticle.campaigns.figures import plot_mean_curves, plot_peaks, plot_time_statistics
 from beamparticle.campaigns.outputs import (
     summary_data,
-    write_atomically,
     write_patterns,
     write_summary,
     write_tables,
@@ -37,6 +36,7 @@ from beamparticle.campaigns.report import report_text
 from beamparticle.campaigns.resolve import Campaign
 from beamparticle.campaigns.resume import check_output, start_output
 from beamparticle.campaigns.stage_cache import SharedStages
+from beamparticle.io.rundir import write_atomically
 from beamparticle.io.summary import write_json
 from beamparticle.progress import NullProgress, Progress
 

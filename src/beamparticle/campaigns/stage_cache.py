@@ -15,9 +15,10 @@ reruns a failed realization would read them).
 
 from __future__ import annotations
 
-import os
 from dataclasses import dataclass
 from pathlib import Path
+
+from beamparticle.io.rundir import write_atomically
 
 __all__ = ["SharedStages"]
 
@@ -43,9 +44,7 @@ class SharedStages:
         """Keep `checkpoint` under `key` (atomically: a reader sees it whole or not)."""
         path = self.path(key)
         path.parent.mkdir(parents=True, exist_ok=True)
-        staged = path.with_name(f".{path.name}.{os.getpid()}.partial")
-        staged.write_bytes(checkpoint)
-        staged.replace(path)
+        write_atomically(path, lambda staged: staged.write_bytes(checkpoint))
 
     def clear(self) -> None:
         """Remove every checkpoint kept in the directory."""

@@ -10,7 +10,8 @@ out of power) are removed by the next run into the same place.
 
 An existing target is replaced only when asked (``overwrite``), and only if it is an
 earlier run (it holds the marker): never the current directory or one of its parents,
-never a directory that holds anything else.
+never a directory that holds anything else. :func:`write_atomically` does the same for
+one file.
 """
 
 from __future__ import annotations
@@ -20,12 +21,13 @@ import os
 import shutil
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from beamparticle.errors import InputError
 
-__all__ = ["RunDirectory", "MARKER", "is_run_directory", "check_output_file"]
+__all__ = ["RunDirectory", "MARKER", "is_run_directory", "check_output_file", "write_atomically"]
 
 #: the file that marks a directory as a run of this program
 MARKER = ".beamparticle-run"
@@ -87,6 +89,15 @@ def check_output_file(path: Path, label: str, *, overwrite: bool, ours) -> None:
         probe.unlink()
     except OSError as error:
         raise InputError(f"cannot write there: {error.strerror}", key=label) from None
+
+
+def write_atomically(path: Path, write: Callable[[Path], object]) -> Path:
+    """Call ``write(temporary)`` then rename the temporary file to `path`: a reader sees
+    the file whole or not at all (a killed writer leaves ``.<stem>.<pid>.partial<suffix>``)."""
+    staged = path.with_name(f".{path.stem}.{os.getpid()}.partial{path.suffix}")
+    write(staged)
+    staged.replace(path)
+    return path
 
 
 def _alive(pid: int) -> bool:
