@@ -23,6 +23,18 @@ def small_lattice(length=0.02, height=0.01, cell_size=0.001, seed=0, notch_depth
     )
 
 
+def skin_lattice(size=0.04, seed=1, depth=0.002, young=34e9, poisson=0.2):
+    """The plan view of a square patch of skin `depth` deep, 1 mm cells."""
+    properties = calibrate(young, poisson)
+    return build_lattice(
+        Specimen(size, size, depth),
+        0.001,
+        rng=np.random.default_rng(seed),
+        beam_modulus=properties.beam_modulus,
+        inertia_factor=properties.inertia_factor,
+    )
+
+
 def tension_stage(lattice, end, *, rate_sign=1.0, name="tension", stop=None):
     """The uniaxial tension stage of the library (:mod:`beamparticle.lattice.tension`)."""
     return library_tension_stage(

@@ -107,7 +107,8 @@ def test_a_skin_that_shrinks_enough_cracks_into_cells_measured_like_a_photograph
 @pytest.mark.parametrize(
     ("text", "key"),
     [
-        ("[surface]\ndrying_edges = ['left']\n", "surface.drying_edges"),
+        ("[surface]\ndrying_edges = ['front']\n", "surface.drying_edges"),
+        ("[surface]\ndrying_edges = ['left', 'left']\n", "surface.drying_edges"),
         ("[surface]\nheld_edges = ['front']\n", "surface.held_edges"),
         ("[surface]\nheld_edges = ['left', 'left']\n", "surface.held_edges"),
         ("[surface]\nskin_depth = 0.2\n", "surface.skin_depth"),

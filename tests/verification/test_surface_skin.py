@@ -21,21 +21,11 @@ from beamparticle.lattice.skin import (
     shear_lag_stiffness,
 )
 from beamparticle.lattice.springs import Foundation, SpringNetwork
+from tests.fracture_helpers import skin_lattice
 
 E, NU = 34e9, 0.2
 SKIN_DEPTH = 0.002
 LAW = ContactLaw(0.3)
-
-
-def skin_lattice(size=0.04, seed=1):
-    properties = calibrate(E, NU)
-    return build_lattice(
-        Specimen(size, size, SKIN_DEPTH),
-        0.001,
-        rng=np.random.default_rng(seed),
-        beam_modulus=properties.beam_modulus,
-        inertia_factor=properties.inertia_factor,
-    )
 
 
 def scattered(lattice, seed=2):

@@ -8,7 +8,12 @@ import numpy as np
 
 from beamparticle.io.figures import new_figure, pyplot, save_figure
 
-__all__ = ["plot_crack_segments", "plot_skin_shrinkage", "plot_statistics_vs_time"]
+__all__ = [
+    "plot_crack_segments",
+    "plot_skin_shrinkage",
+    "plot_skin_profiles",
+    "plot_statistics_vs_time",
+]
 
 DAY = 86400.0
 
@@ -47,6 +52,24 @@ def plot_skin_shrinkage(columns: dict, path: str | Path) -> Path:
     axes.set_xlabel("drying time (days)")
     axes.set_ylabel("shrinkage strain (µm/m)")
     axes.legend()
+    return save_figure(figure, path)
+
+
+def plot_skin_profiles(field, names, times, path: str | Path) -> Path:
+    """Plot the skin's shrinkage relative to its substrate across the patch at `times`
+    (s): one panel per section of `names` of `field`
+    (:class:`~beamparticle.coupling.skin.InPlaneSkinShrinkage`)."""
+    figure, panels = new_figure(5.0 * len(names), 3.6, ncols=len(names))
+    panels = np.atleast_1d(panels)
+    for axes, name in zip(panels, names, strict=True):
+        for time in times:
+            positions, strain = field.along(name, time)
+            axes.plot(positions * 1e3, strain * 1e6, label=f"{time / DAY:g} d")
+        axes.set_xlabel(("x" if name == "across_x" else "y") + " across the patch (mm)")
+        axes.set_ylabel("skin - substrate (µm/m)")
+        axes.set_title(f"{name.replace('_', ' ')}, far from the other edges")
+        axes.legend(fontsize="small")
+    figure.tight_layout()
     return save_figure(figure, path)
 
 

@@ -395,6 +395,9 @@ class FractureSolver:
         """Relax, cut, connect and factorise for `stage`; return its first solution."""
         network = self.network
         self._criterion = self._at_teeth(self.criterion.scaled(stage.threshold_factor))
+        if stage.eigenstrain is not None:  # a new pattern from the eigenstrain reached
+            network.rebase_eigenstrain(self.eta, stage.eigenstrain)
+            self.eta = 0.0
         if stage.relax is not None and stage.relax != 1.0:
             before = network.stored_energy(network.forces(self.u, self.eta))
             network.relax(self.u, self.eta, stage.relax)

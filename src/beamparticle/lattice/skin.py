@@ -58,8 +58,16 @@ __all__ = [
     "skin_stages",
     "SkinLoading",
     "skin_loading",
+    "PatternLoading",
+    "pattern_loading",
+    "PATTERN_STEP",
     "run_skin",
+    "shrink_skin",
 ]
+
+#: a stage of a shrinkage that is not proportional in space changes no beam's
+#: eigenstrain by more than this fraction of the largest eigenstrain of the history
+PATTERN_STEP = 1.0 / 16.0
 
 #: the edges of the patch that can be held
 EDGES = ("left", "right", "bottom", "top")
@@ -171,6 +179,24 @@ class SkinLoading:
     samples: tuple[np.ndarray, np.ndarray]
     output_stages: dict[float, str]
 
+    def stages(self, held: np.ndarray) -> list[Stage]:
+        """The stages of the history with the `held` DOFs fixed (:func:`skin_stages`)."""
+        return skin_stages(held, self.increments, self.names)
+
+    def initial_eigenstrain(self, n_beams: int) -> np.ndarray:
+        """The beams' eigenstrain per unit multiplier: :attr:`reference` everywhere."""
+        return np.full(n_beams, self.reference)
+
+    def eigenstrain_after(self, stage: str, n_beams: int) -> np.ndarray:
+        """The beams' eigenstrain (n_beams,) at the end of `stage`."""
+        k = self.names.index(stage)
+        return np.full(n_beams, float(np.cumsum(self.increments)[k]) * self.reference)
+
+    @property
+    def largest_strain(self) -> float:
+        """The eigenstrain of largest magnitude of the history (signed)."""
+        return self.reference
+
     def time_of(self, stage: str, load: float) -> float:
         """The time (s) at load parameter `load` of `stage` (linear in the history)."""
         k = self.names.index(stage)
@@ -216,6 +242,92 @@ def skin_loading(times, strain, output_times) -> SkinLoading:
     return SkinLoading(reference, names, np.diff(at), starts, cuts, (times, eta), output_stages)
 
 
+@dataclass(frozen=True)
+class PatternLoading:
+    """A shrinkage history that is not proportional in space, cut into stages.
+
+    ``times`` (k + 1,) the cut times from 0 (s) and ``eigenstrain`` (k + 1, m) the beams'
+    eigenstrain at them; stage ``k`` (named ``names[k]``) takes every beam's
+    eigenstrain linearly from row ``k`` to row ``k + 1`` as its load parameter goes
+    from 0 to 1, with the time linear in it too; ``output_stages`` the stage that
+    ends at each output time.
+    """
+
+    names: tuple[str, ...]
+    times: np.ndarray
+    eigenstrain: np.ndarray
+    output_stages: dict[float, str]
+
+    def stages(self, held: np.ndarray) -> list[Stage]:
+        """One stage per interval, each with the change of the pattern over it
+        (``Stage.eigenstrain``), with the `held` DOFs fixed."""
+        held = np.asarray(held, dtype=np.int64)
+        steps = np.diff(self.eigenstrain, axis=0)
+        return [
+            Stage(name, prescribed=held, eigen_rate=1.0, end=1.0, eigenstrain=step)
+            for name, step in zip(self.names, steps, strict=True)
+        ]
+
+    def initial_eigenstrain(self, n_beams: int) -> np.ndarray:
+        """The pattern of the first stage (each stage sets its own)."""
+        return self.eigenstrain[1] - self.eigenstrain[0]
+
+    def eigenstrain_after(self, stage: str, n_beams: int) -> np.ndarray:
+        return self.eigenstrain[self.names.index(stage) + 1]
+
+    @property
+    def largest_strain(self) -> float:
+        flat = self.eigenstrain.ravel()
+        return float(flat[np.argmax(np.abs(flat))]) if flat.size else 0.0
+
+    def time_of(self, stage: str, load: float) -> float:
+        k = self.names.index(stage)
+        return float(self.times[k] + load * (self.times[k + 1] - self.times[k]))
+
+
+def pattern_loading(times, eigenstrain_at, output_times, *, step: float = PATTERN_STEP):
+    """Cut a history of beam eigenstrains into stages (:class:`PatternLoading`).
+
+    `eigenstrain_at(t)` returns the (m,) eigenstrain at time `t` (s; zero at 0); the
+    candidate cuts are the sample `times` (s) and the `output_times`, up to the last
+    output time. A stage ends at each output time, and earlier where going on to the
+    next candidate would change some beam's eigenstrain over the stage by more than
+    `step` times the largest magnitude of the whole history (an interval between two
+    candidates is never split).
+
+    >>> ramp = lambda t: np.array([-1e-4 * t, -2e-4 * t * t])  # two beams, t in days
+    >>> loading = pattern_loading(np.linspace(0, 1, 11), ramp, [0.5, 1.0], step=0.25)
+    >>> loading.names, [round(float(t), 2) for t in loading.times]
+    (('drying_1', 'drying_2', 'drying_3', 'drying_4', 'drying_5'), [0.0, 0.5, 0.7, 0.8, 0.9, 1.0])
+    >>> loading.output_stages
+    {0.5: 'drying_1', 1.0: 'drying_5'}
+    """
+    outputs = np.asarray(sorted(float(t) for t in output_times))
+    samples = np.asarray(times, dtype=float)
+    candidates = np.unique(np.r_[samples[(samples > 0) & (samples < outputs[-1])], outputs])
+    # two passes over the candidates (the largest first) keep two patterns in memory
+    largest = max(float(np.abs(eigenstrain_at(t)).max(initial=0.0)) for t in candidates)
+    bound = step * largest
+    is_output = np.isin(candidates, outputs)
+    cut_times, cut_values, previous = [0.0], [None], None
+    for k, t in enumerate(candidates):
+        value = np.asarray(eigenstrain_at(t), dtype=float)
+        if cut_values[0] is None:
+            cut_values[0] = np.zeros_like(value)
+        ends_before = k and cut_times[-1] < candidates[k - 1]
+        if ends_before and np.abs(value - cut_values[-1]).max() > bound:  # ends before t
+            cut_times.append(float(candidates[k - 1]))
+            cut_values.append(previous)
+        if is_output[k]:
+            cut_times.append(float(t))
+            cut_values.append(value)
+        previous = value
+    names = tuple(f"drying_{k + 1}" for k in range(len(cut_times) - 1))
+    ends = np.asarray(cut_times[1:])
+    output_stages = {float(t): names[int(np.searchsorted(ends, t))] for t in outputs}
+    return PatternLoading(names, np.asarray(cut_times), np.stack(cut_values), output_stages)
+
+
 def run_skin(
     lattice: Lattice,
     criterion: FailureCriterion,
@@ -232,15 +344,41 @@ def run_skin(
     """Shrink the skin: the eigenstrain ``eta beam_eigenstrain`` with ``eta`` from 0 to
     ``sum(increments)``, one stage per increment (named `names`, default
     ``shrinkage_1 ...``), on the foundation and held edges of `restraint`."""
-    solver = FractureSolver(
+    names = names or [f"shrinkage_{k + 1}" for k in range(len(increments))]
+    stages = skin_stages(held_dofs(lattice, restraint), increments, names)
+    return _skin_solver(
+        lattice, criterion, law, restraint, beam_eigenstrain, options, progress, observer
+    ).run(stages)
+
+
+def shrink_skin(
+    lattice: Lattice,
+    criterion: FailureCriterion,
+    law: ContactLaw,
+    restraint: SkinRestraint,
+    loading: SkinLoading | PatternLoading,
+    *,
+    options: FractureOptions | None = None,
+    progress=None,
+    observer=None,
+) -> FractureResult:
+    """Shrink the skin along the stages of `loading`, on the foundation and held edges
+    of `restraint`."""
+    eigenstrain = loading.initial_eigenstrain(lattice.n_beams)
+    solver = _skin_solver(
+        lattice, criterion, law, restraint, eigenstrain, options, progress, observer
+    )
+    return solver.run(loading.stages(held_dofs(lattice, restraint)))
+
+
+def _skin_solver(lattice, criterion, law, restraint, eigenstrain, options, progress, observer):
+    return FractureSolver(
         lattice,
         criterion,
         law,
-        beam_eigenstrain=beam_eigenstrain,
+        beam_eigenstrain=eigenstrain,
         foundation=skin_foundation(lattice, restraint.stiffness) if restraint.bonded else None,
         options=options,
         progress=progress,
         observer=observer,
     )
-    names = names or [f"shrinkage_{k + 1}" for k in range(len(increments))]
-    return solver.run(skin_stages(held_dofs(lattice, restraint), increments, names))

@@ -159,6 +159,8 @@ class SpringNetwork:
         # mode deformations at which the beams carry no force besides the eigenstrain:
         # zero, until creep relaxes the forces (relax)
         self.beam_offset = None
+        # the eigenstrain kept as a fixed part when the pattern changed (rebase_eigenstrain)
+        self.reached_eigenstrain = None
         self.facet_points = ContactPoints.of_lattice(lattice, law)
         self.contacts = ContactSet(n_dofs)
         self.intact = np.ones(m, dtype=bool)
@@ -187,7 +189,43 @@ class SpringNetwork:
         self._force_operator.data[entries] = 0.0
         if contact:
             ids = self.facet_points.of_beams(beams)
-            self.contacts.add(self.facet_points.batch(ids, self.beam_eigenstrain))
+            batch = self.facet_points.batch(ids, self.beam_eigenstrain)
+            offset = None
+            if self.reached_eigenstrain is not None:  # the fixed part of the free opening
+                offset = self.facet_points.batch(ids, self.reached_eigenstrain).shrinkage_opening
+            self.contacts.add(batch, offset=offset)
+
+    def rebase_eigenstrain(self, eta: float, beam_eigenstrain) -> None:
+        """Keep the eigenstrain reached at multiplier `eta` as a fixed part and make
+        `beam_eigenstrain` ((m,) or a scalar) the pattern per unit multiplier from now on,
+        the multiplier restarting at 0.
+
+        The eigenstrain reached moves into the references (the beams' offsets, the
+        contact points' gap offsets, and the offsets of the contact points that breaks
+        create later), so that every spring force at `eta` equals its force at
+        multiplier 0 afterwards: a stage of a history that is not proportional in space
+        (a drying whose profile changes) follows the new pattern from the state
+        reached.
+        """
+        m = self.lattice.n_beams
+        pattern = np.broadcast_to(np.asarray(beam_eigenstrain, dtype=float), (m,)).copy()
+        reached = eta * self.beam_eigenstrain
+        if self.reached_eigenstrain is not None:
+            reached = reached + self.reached_eigenstrain
+        self.reached_eigenstrain = reached
+        fixed = eta * self.beam_eigen
+        self.beam_offset = fixed if self.beam_offset is None else self.beam_offset + fixed
+        c = self.contacts
+        c.offset = c.offset + eta * c.eigen
+        facet = c.beam >= 0
+        eigen = np.zeros(len(c))  # plates: no shrinkage opening of their own
+        eigen[facet] = (
+            pattern[c.beam[facet]] * self.facet_points.shrinkage_opening_per_strain[c.ids[facet]]
+        )
+        c.eigen = eigen
+        self.beam_eigenstrain = pattern
+        self.beam_eigen = np.zeros(3 * m)
+        self.beam_eigen[0::3] = pattern * self.lattice.beam_length
 
     def soften_beams(self, beams, ratio) -> None:
         """Multiply the stiffness of intact `beams` (all three modes) by `ratio` (one per

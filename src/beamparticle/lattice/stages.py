@@ -41,6 +41,13 @@ class Stage:
         Their rate per unit load parameter (m or rad per unit ``lam``).
     eigen_rate : float
         Rate of the eigenstrain multiplier (1 over a shrinkage stage of end 1).
+    eigenstrain : ndarray, optional
+        (m,) the beams' eigenstrain per unit multiplier from this stage on (a history
+        that is not proportional in space, such as a drying whose profile changes): at
+        the start of the stage the eigenstrain reached is kept as a fixed part and the
+        multiplier restarts at 0, so the stage adds ``lam * eigen_rate * eigenstrain``
+        to it (:meth:`~beamparticle.lattice.springs.SpringNetwork.rebase_eigenstrain`).
+        Default: the pattern of the stages before goes on.
     body_rate : float
         Rate of the multiplier of the body force (the weight of the cells, given to the
         solver): 1 over a stage of end 1 that lays the specimen on its supports.
@@ -96,6 +103,7 @@ class Stage:
     prescribed: np.ndarray
     prescribed_rate: np.ndarray | float = 0.0
     eigen_rate: float = 0.0
+    eigenstrain: np.ndarray | None = None
     body_rate: float = 0.0
     end: float = 1.0
     force_pattern: np.ndarray | None = None

@@ -54,7 +54,12 @@ from beamparticle.config import (
     SolverConfig,
     StudyConfig,
 )
-from beamparticle.coupling.skin import skin_shrinkage_history
+from beamparticle.coupling.shrinkage import beam_eigenstrain
+from beamparticle.coupling.skin import (
+    InPlaneSkinShrinkage,
+    skin_shrinkage_history,
+    skin_shrinkage_profiles,
+)
 from beamparticle.drying import DryingConfig, simulate_drying
 from beamparticle.drying.figures import save_figures as save_drying_figures
 from beamparticle.errors import invalid
@@ -64,6 +69,7 @@ from beamparticle.imaging.render import render_cracks
 from beamparticle.io import write_csv
 from beamparticle.io.surface_figures import (
     plot_crack_segments,
+    plot_skin_profiles,
     plot_skin_shrinkage,
     plot_statistics_vs_time,
 )
@@ -71,9 +77,10 @@ from beamparticle.lattice.fracture import FractureOptions
 from beamparticle.lattice.skin import (
     SkinRestraint,
     far_field_onset,
-    run_skin,
+    pattern_loading,
     shear_lag_length,
     shear_lag_stiffness,
+    shrink_skin,
     skin_loading,
 )
 from beamparticle.lattice.stages import write_snapshot
@@ -117,7 +124,7 @@ class SurfaceConfig(Section):
         (), strict=False, description="edges whose cells are held (a wall on its slab)"
     )
     drying_edges: tuple[Edge, ...] = Field(
-        (), strict=False, description="edges that dry as well as the face (not available yet)"
+        (), strict=False, description="edges that dry as well as the face (the specimen's sides)"
     )
     substrate_young_modulus: float | None = Field(
         None, gt=0, description="E_s of the substrate (Pa); default [material] young_modulus"
@@ -138,13 +145,6 @@ class SurfaceConfig(Section):
             edges = getattr(self, key)
             if len(set(edges)) != len(edges):
                 raise invalid(key, "each edge at most once", list(edges))
-        if self.drying_edges:
-            raise invalid(
-                "drying_edges",
-                "[] (the drying of the edges, an in-plane field, is not available yet: "
-                "the face dries alone)",
-                list(self.drying_edges),
-            )
         return self
 
 
@@ -278,6 +278,43 @@ def _restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
     return SkinRestraint(stiffness, tuple(surface.held_edges)), k
 
 
+#: the sections across the patch: (name, patch edges at the section's left and right)
+ACROSS = (("across_x", ("left", "right")), ("across_y", ("bottom", "top")))
+
+
+def _edge_profiles(config: SurfaceStudyConfig, times, run_dir, drying_solver, progress):
+    """The relative skin shrinkage across the patch where its edges dry: per direction
+    (``across_x``, ``across_y``) the profiles of a section through the depth as long as
+    the patch, drying through the face and the drying edges at its ends (None where
+    neither edge of the direction dries). Each drying is written to ``drying_<name>/``."""
+    surface = config.surface
+    lengths = {"across_x": surface.width, "across_y": surface.height}
+    profiles = {}
+    for name, (low, high) in ACROSS:
+        sides = [
+            side for side, edge in (("left", low), ("right", high)) if edge in surface.drying_edges
+        ]
+        if not sides:
+            profiles[name] = None
+            continue
+        section = Specimen(lengths[name], surface.substrate_depth, 1.0)
+        drying_config = config.drying.model_copy(update={"drying_faces": ["top", *sides]})
+        drying = (drying_solver or simulate_drying)(section, drying_config, progress=progress)
+        directory = run_dir.path(f"drying_{name}/mass_loss.csv").parent
+        drying.save(directory)
+        save_drying_figures(drying, directory)
+        profiles[name] = skin_shrinkage_profiles(
+            drying,
+            times,
+            skin_depth=surface.skin_depth,
+            face_y=surface.substrate_depth,
+            positions=drying.mesh.x,
+            far_position=lengths[name]
+            * {"left": 1.0, "right": 0.0}.get(sides[0] if len(sides) == 1 else "", 0.5),
+        )
+    return profiles
+
+
 def _label(seconds: float) -> str:
     return f"t_{seconds / DAY:07.2f}d".replace(".", "_")
 
@@ -361,7 +398,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     write_csv(run_dir.path("skin_shrinkage.csv"), history.columns())
     plot_skin_shrinkage(history.columns(), run_dir.path("skin_shrinkage.png"))
     output_times = config.output_times
-    loading = skin_loading(history.times, history.relative, output_times)
+    edges = _edge_profiles(config, history.times, run_dir, drying_solver, progress)
     clock.lap("drying")
     # 3. the skin
     patch = Specimen(surface.width, surface.height, surface.skin_depth)
@@ -370,16 +407,33 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
     restraint, k = _restraint(config)
+    if surface.drying_edges:  # a shrinkage that varies in the plane: stages of patterns
+        field = InPlaneSkinShrinkage(history, edges["across_x"], edges["across_y"])
+        for name, profiles in edges.items():
+            if profiles is not None:
+                write_csv(
+                    run_dir.path(f"skin_shrinkage_{name}.csv"), profiles.columns(output_times)
+                )
+        plot_skin_profiles(
+            field,
+            [name for name, p in edges.items() if p is not None],
+            output_times,
+            run_dir.path("skin_shrinkage_profiles.png"),
+        )
+        loading = pattern_loading(
+            history.times,
+            lambda t: beam_eigenstrain(lattice, field.at(lattice.positions, t)),
+            output_times,
+        )
+    else:
+        loading = skin_loading(history.times, history.relative, output_times)
     clock.lap("lattice")
-    eigenstrain = np.full(lattice.n_beams, loading.reference)
-    result = run_skin(
+    result = shrink_skin(
         lattice,
         criterion,
         contact_law_from_config(config.contact),
         restraint,
-        eigenstrain,
-        increments=loading.increments,
-        names=loading.names,
+        loading,
         options=FractureOptions(backend=config.solver.backend),
         progress=progress,
     )
@@ -404,7 +458,6 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
     # 4. the output times
     extent = tuple(float(v) for v in lattice.specimen.bounds)
     area = surface.width * surface.height
-    eta_end = np.cumsum(loading.increments)
     rows, final = [], None
     analysis_rng = np.random.default_rng(config.seed)
     for index, at in enumerate(output_times):
@@ -420,9 +473,12 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
             run_dir.path(f"patterns/{label}.png"),
             title=f"cracks after {at / DAY:g} days ({cracks.count} broken facets)",
         )
-        eta = float(eta_end[loading.names.index(stage)])
         write_snapshot(
-            run_dir.path(f"patterns/{label}.vtu"), lattice, end.u, end.intact, eta * eigenstrain
+            run_dir.path(f"patterns/{label}.vtu"),
+            lattice,
+            end.u,
+            end.intact,
+            loading.eigenstrain_after(stage, lattice.n_beams),
         )
         row = {
             "time_s": float(at),
@@ -475,7 +531,9 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         else None,
         "far_field_onset_strain": -far_field_onset(criterion),
         "final_relative_strain": history.at(output_times[-1]),
-        "largest_relative_strain": loading.reference,
+        "largest_relative_strain": loading.largest_strain,
+        "drying_edges": list(surface.drying_edges),
+        "n_stages": len(loading.names),
         "n_broken_beams": int(np.count_nonzero(~result.intact)),
         "n_events": int(result.kind.size),
         "energy_balance_error": result.energy_balance_error,
