@@ -14,20 +14,30 @@ The teeth lie on a linear softening envelope of the axial stress ``sigma = E_b e
 
     sigma_env(eps) = f_t (eps_u - eps) / (eps_u - eps_cr),  f_t = E_b eps_cr,
 
-at the strains ``eps_k = eps_cr x_k`` with ``x_k = 1 + k s``, equally spaced up to
-``eps_u = eps_cr (1 + n s)``; the stiffness of tooth ``k`` is the secant to the envelope
-there, ``r_k = sigma_env(eps_k) / (E_b eps_k) = (1 - k / n) / x_k`` (``r_0 = 1``). A beam
-pulled in tension along its axis dissipates, per unit volume,
+and, as in sequentially linear analysis, each tooth divides the stiffness by the same
+factor ``a``: ``r_k = a^-k`` (``r_0 = 1``). Tooth ``k`` ends where its secant
+``r_k E_b eps`` meets the envelope, at ``eps_k = x_k eps_cr`` with
 
-    g(s) = E_b eps_cr^2 / 2 * sum_k (r_k - r_{k+1}) x_k^2,     r_n = 0,
+    x_k = x_u / (1 + r_k (x_u - 1)),    x_u = eps_u / eps_cr,
+
+and ``a`` puts the last tooth at the envelope's stress ``f_t / n`` (where a brittle
+beam's stress would be after the ``n - 1`` equal steps down of a uniform saw-tooth):
+``r_{n-1} (x_u - (x_u - 1) / n) = 1 / n``. Right after tooth ``k`` the stress is ``1 / a``
+of the envelope's: the ripple ``1 - 1 / a`` is the same at every tooth but the last
+(:attr:`Teeth.ripple`), and the first teeth keep the beam stiff near its peak. (Teeth
+equally spaced in strain along so long an envelope would drop the beam to a few per
+cent of its stiffness at the first one: at 2 mm cells ``x_u`` is about 200, and a
+specimen in tension then softens all over before it localises.) A beam pulled in
+tension along its axis dissipates, per unit volume,
+
+    g(x_u) = E_b eps_cr^2 / 2 * sum_k (r_k - r_{k+1}) x_k^2,     r_n = 0,
 
 the areas between successive secants: less than the area under the envelope by the
-ripple of the saw-tooth. The spacing ``s`` of each beam is solved so that
-``g(s) A l = G_F A``: the beam of length ``l`` and section ``A = facet_length x
-thickness`` dissipates ``G_F`` times its facet area whatever the cell size (the lattice
-analogue of a crack band), exactly for any number of teeth; the ripple only sets how far
-below the envelope the teeth dip (:attr:`Teeth.ripple`). This needs
-``G_F >= E_b eps_cr^2 l / 2`` (the elastic energy of the beam at its threshold: a
+ripple of the saw-tooth. Each beam's ``x_u`` is solved so that ``g(x_u) A l = G_F A``:
+the beam of length ``l`` and section ``A = facet_length x thickness`` dissipates
+``G_F`` times its facet area whatever the cell size (the lattice analogue of a crack
+band), exactly for any number of teeth; the number of teeth sets the ripple. This
+needs ``G_F >= E_b eps_cr^2 l / 2`` (the elastic energy of the beam at its threshold: a
 beam too long for its fracture energy would snap back on its own), checked.
 
 In bending the thresholds and the stiffnesses follow the same teeth: the energy of a
@@ -81,11 +91,19 @@ class Teeth:
         return np.max((r - following) * x, axis=1)
 
 
-def _dissipation(spacing: np.ndarray, teeth: int) -> np.ndarray:
-    """``sum_k (r_k - r_{k+1}) x_k^2`` for each spacing ``s`` (energy / (E eps_cr^2 / 2))."""
+def _teeth_on_envelope(ultimate: np.ndarray, teeth: int) -> tuple[np.ndarray, np.ndarray]:
+    """(r, x), each (m, n): the stiffness and threshold ratios of the teeth of envelopes
+    of ultimate strain ratios `ultimate` (``x_u``, (m,))."""
+    last = (1.0 / teeth) / (ultimate - (ultimate - 1.0) / teeth)  # r_{n-1}
     k = np.arange(teeth)
-    x = 1.0 + spacing[:, None] * k
-    r = (1.0 - k / teeth) / x
+    r = last[:, None] ** (k / (teeth - 1.0))  # a^-k with a = r_{n-1}^(-1 / (n - 1))
+    x = ultimate[:, None] / (1.0 + r * (ultimate[:, None] - 1.0))
+    return r, x
+
+
+def _dissipation(ultimate: np.ndarray, teeth: int) -> np.ndarray:
+    """``sum_k (r_k - r_{k+1}) x_k^2`` for each ``x_u`` (energy / (E eps_cr^2 / 2))."""
+    r, x = _teeth_on_envelope(ultimate, teeth)
     following = np.concatenate([r[:, 1:], np.zeros((len(r), 1))], axis=1)
     return np.sum((r - following) * x * x, axis=1)
 
@@ -141,22 +159,20 @@ class SawtoothSoftening:
                 key="failure.fracture_energy",
             )
         n = self.teeth
-        low = np.zeros_like(target)
-        high = np.maximum((target - 1.0) / n, 1e-12)
+        # g grows with x_u from g(1) = 1 (brittle): bracket, then bisect to round-off
+        low = np.ones_like(target)
+        high = np.maximum(2.0 * target, 2.0)
         while np.any(short := _dissipation(high, n) < target):
             high[short] *= 2.0
-        for _ in range(200):  # bisection to round-off
+        for _ in range(200):
             middle = 0.5 * (low + high)
             below = _dissipation(middle, n) < target
             low = np.where(below, middle, low)
             high = np.where(below, high, middle)
             if np.all(high - low <= 1e-15 * high):
                 break
-        spacing = 0.5 * (low + high)
-        k = np.arange(n)
-        x = 1.0 + spacing[:, None] * k
+        ultimate = 0.5 * (low + high)
+        stiffness, threshold = _teeth_on_envelope(ultimate, n)
         return Teeth(
-            threshold_ratio=x,
-            stiffness_ratio=(1.0 - k / n) / x,
-            ultimate_strain_ratio=1.0 + n * spacing,
+            threshold_ratio=threshold, stiffness_ratio=stiffness, ultimate_strain_ratio=ultimate
         )

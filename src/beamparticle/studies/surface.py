@@ -5,14 +5,19 @@ The glue from the study file to the models (the physics is documented in
 
 1. the FE drying of a section through the depth (``[drying]``; the section is
    ``SECTION_WIDTH`` wide and ``surface.substrate_depth`` deep, drying through its top
-   face, its other faces sealed: a one-dimensional drying);
+   face, its other faces sealed: a one-dimensional drying), and with
+   ``surface.drying_edges`` that of a section across the patch per direction, drying
+   through its face and those edges too (``drying_across_x/``, ``drying_across_y/``);
 2. the skin's shrinkage relative to the substrate beneath it at every time step of
-   the drying (``skin_shrinkage.csv``, ``skin_shrinkage.png``);
+   the drying (``skin_shrinkage.csv``, ``skin_shrinkage.png``; with drying edges a
+   field in the plane, :class:`~beamparticle.coupling.skin.InPlaneSkinShrinkage`,
+   ``skin_shrinkage_across_*.csv``, ``skin_shrinkage_profiles.png``);
 3. the plan-view lattice of the patch (``surface.width x surface.height``, thickness
    the skin depth), bonded to its substrate by the shear-lag foundation
    ``k = G_s / h`` or free, with held edges; the shrinkage followed in stages from
    the start of drying to the end, cut at the output times (and where the history
-   turns back);
+   turns back; with drying edges, stages of changing patterns,
+   :func:`~beamparticle.lattice.skin.pattern_loading`);
 4. at each output time: the crack pattern (``patterns/t_<days>d.png``, ``.vtu``), the
    crack length per unit area and mean opening, and the pattern rendered at
    ``output.pixel_size`` (each crack drawn at its opening, at least
@@ -280,13 +285,16 @@ def _restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
 
 #: the sections across the patch: (name, patch edges at the section's left and right)
 ACROSS = (("across_x", ("left", "right")), ("across_y", ("bottom", "top")))
+#: the point of a section farthest from its drying sides, as a fraction of its length
+FARTHEST = {("left",): 1.0, ("right",): 0.0, ("left", "right"): 0.5}
 
 
 def _edge_profiles(config: SurfaceStudyConfig, times, run_dir, drying_solver, progress):
-    """The relative skin shrinkage across the patch where its edges dry: per direction
-    (``across_x``, ``across_y``) the profiles of a section through the depth as long as
-    the patch, drying through the face and the drying edges at its ends (None where
-    neither edge of the direction dries). Each drying is written to ``drying_<name>/``."""
+    """The skin shrinkage across the patch where its edges dry: per direction
+    (``across_x``, ``across_y``) the :class:`~beamparticle.coupling.skin.SkinProfiles`
+    of a section through the depth as long as the patch, drying through the face and
+    the drying edges at its ends (None where neither edge of the direction dries).
+    Each drying is written to ``drying_<name>/``."""
     surface = config.surface
     lengths = {"across_x": surface.width, "across_y": surface.height}
     profiles = {}
@@ -309,8 +317,7 @@ def _edge_profiles(config: SurfaceStudyConfig, times, run_dir, drying_solver, pr
             skin_depth=surface.skin_depth,
             face_y=surface.substrate_depth,
             positions=drying.mesh.x,
-            far_position=lengths[name]
-            * {"left": 1.0, "right": 0.0}.get(sides[0] if len(sides) == 1 else "", 0.5),
+            far_position=FARTHEST[tuple(sides)] * lengths[name],
         )
     return profiles
 

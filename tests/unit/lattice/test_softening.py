@@ -31,6 +31,24 @@ def test_teeth_start_intact_and_step_down_the_envelope():
     assert np.all((teeth.ripple > 0) & (teeth.ripple < 1))
 
 
+@pytest.mark.parametrize("n", [2, 5, 10, 50])
+def test_each_tooth_divides_the_stiffness_by_one_factor_down_to_a_last_stress_of_ft_over_n(n):
+    """The teeth of sequentially linear analysis: r_k = a^-k, the same ripple 1 - 1/a
+    after every tooth but the last, which ends on the envelope at f_t / n."""
+    teeth = SawtoothSoftening(G_F, teeth=n).teeth_of(34e9, [0.002, 0.004], EPS_CR)
+    r, x = teeth.stiffness_ratio, teeth.threshold_ratio
+    factor = r[:, :-1] / r[:, 1:]
+    np.testing.assert_allclose(factor, np.broadcast_to(factor[:, :1], factor.shape), rtol=1e-12)
+    np.testing.assert_allclose(r[:, -1] * x[:, -1], 1.0 / n, rtol=1e-12)
+    # the stress right after tooth k over the envelope's there: 1 / a
+    dip = 1.0 - r[:, 1:] / r[:, :-1]
+    np.testing.assert_allclose(dip, 1.0 - 1.0 / factor, rtol=1e-12)
+    ripple = np.maximum(dip.max(axis=1), r[:, -1] * x[:, -1])  # the last tooth: 1 / n
+    np.testing.assert_allclose(teeth.ripple, ripple, rtol=1e-12)
+    if n >= 10:  # at 2 mm cells the first tooth keeps more than a third of the stiffness
+        assert r[0, 1] > 0.33
+
+
 def test_a_beam_too_long_for_its_fracture_energy_is_refused():
     # E eps^2 l / 2 = 30e9 * 1.44e-8 * 1 / 2 = 216 J/m^2 > 100
     with pytest.raises(InputError, match="1 m long stores 2.16 times 100 N/m"):
