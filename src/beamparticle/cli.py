@@ -101,8 +101,8 @@ def run(
     """Run the study described by STUDY_FILE and write its run directory.
 
     The file's `study` key names the study: drying, drying_damage, lattice_elastic,
-    mazars_bending, mazars_uniaxial, three_point_bending, uniaxial_tension. The run
-    directory appears whole or not at all.
+    mazars_bending, mazars_uniaxial, surface_cracking, three_point_bending,
+    uniaxial_tension. The run directory appears whole or not at all.
     """
     from beamparticle.study import SizeLimits, load_study, run_study
 

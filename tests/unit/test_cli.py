@@ -11,6 +11,16 @@ def test_info_lists_versions_and_backends():
     assert "numpy" in result.stdout and "superlu" in result.stdout
 
 
+def test_run_help_names_every_study():
+    from beamparticle.study import REGISTRY
+
+    result = beamparticle("run", "--help")
+    assert result.returncode == 0, result.stderr
+    text = " ".join(result.stdout.split())
+    missing = [name for name in REGISTRY if name not in text]
+    assert not missing, missing
+
+
 @pytest.mark.parametrize(
     ("text", "needle"),
     [

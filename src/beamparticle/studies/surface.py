@@ -270,7 +270,9 @@ def size(config: SurfaceStudyConfig) -> ProblemSize:
     return ProblemSize(cells=cells, cell_key="lattice.cell_size")
 
 
-def _restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
+def skin_restraint(config: SurfaceStudyConfig) -> tuple[SkinRestraint, float]:
+    """The restraint of the skin of `config` and the shear-lag stiffness ``k = G_s / h``
+    (N/m^3) of its substrate (the restraint's stiffness is 0 for a free skin)."""
     surface, material = config.surface, config.material
     modulus = surface.substrate_young_modulus or material.young_modulus
     poisson = (
@@ -413,7 +415,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         patch, config.lattice, config.material, rng=rng, progress=progress
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
-    restraint, k = _restraint(config)
+    restraint, k = skin_restraint(config)
     if surface.drying_edges:  # a shrinkage that varies in the plane: stages of patterns
         field = InPlaneSkinShrinkage(history, edges["across_x"], edges["across_y"])
         for name, profiles in edges.items():
