@@ -21,10 +21,10 @@ Measured once (2-core machine, possibly shared; default arguments): 22,500 cells
 66,877 beams, 15,960 events, 12,893 breaks, fracture 523 s (40.6 ms per break),
 drying 4.2 s, lattice 1.1 s, output times 5.4 s, image analysis 9.4 s: 543 s in all,
 nine times the target; the breaks dominate. Again on 2026-12-24: fracture 625 s (48.5
-ms per break, 1.41 solves per break), 646 s in all; the floor 20.8 ms per break (a
-solve 14.6 ms, a rank-3 update 6.1 ms), 267 s for the 12,893 breaks: the target is out
-of reach of one exact break per event on this system (with `k_sh` = 1e-3: 1,534
-breaks, 67 s).
+ms per break, 1.41 solves per break), 646 s in all; the floor 17.7 ms per break (a
+solve 12.9 ms, a rank-3 update 4.8 ms, medians of 20), 228 s for the 12,893 breaks:
+the target is out of reach of one exact break per event on this system (with `k_sh` =
+1e-3: 1,534 breaks, 67 s).
 """
 
 from __future__ import annotations
