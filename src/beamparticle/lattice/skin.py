@@ -309,11 +309,12 @@ def pattern_loading(times, eigenstrain_at, output_times, *, step: float = PATTER
     largest = max(float(np.abs(eigenstrain_at(t)).max(initial=0.0)) for t in candidates)
     bound = step * largest
     is_output = np.isin(candidates, outputs)
-    cut_times, cut_values, previous = [0.0], [None], None
+    cut_times, cut_values = [0.0], []
+    previous = None  # the pattern at the candidate before
     for k, t in enumerate(candidates):
         value = np.asarray(eigenstrain_at(t), dtype=float)
-        if cut_values[0] is None:
-            cut_values[0] = np.zeros_like(value)
+        if not cut_values:
+            cut_values.append(np.zeros_like(value))  # zero at t = 0
         ends_before = k and cut_times[-1] < candidates[k - 1]
         if ends_before and np.abs(value - cut_values[-1]).max() > bound:  # ends before t
             cut_times.append(float(candidates[k - 1]))

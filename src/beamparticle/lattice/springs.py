@@ -148,14 +148,7 @@ class SpringNetwork:
             sp.diags(lattice.mode_stiffness.ravel()) @ self.beam_operator
         )
         self.beam_stiffness = lattice.mode_stiffness.ravel()
-        eigenstrain = (
-            np.zeros(m)
-            if beam_eigenstrain is None
-            else np.broadcast_to(np.asarray(beam_eigenstrain, dtype=float), (m,)).copy()
-        )
-        self.beam_eigenstrain = eigenstrain
-        self.beam_eigen = np.zeros(3 * m)
-        self.beam_eigen[0::3] = eigenstrain * lattice.beam_length
+        self._set_pattern(0.0 if beam_eigenstrain is None else beam_eigenstrain)
         # mode deformations at which the beams carry no force besides the eigenstrain:
         # zero, until creep relaxes the forces (relax)
         self.beam_offset = None
@@ -189,11 +182,14 @@ class SpringNetwork:
         self._force_operator.data[entries] = 0.0
         if contact:
             ids = self.facet_points.of_beams(beams)
-            batch = self.facet_points.batch(ids, self.beam_eigenstrain)
             offset = None
             if self.reached_eigenstrain is not None:  # the fixed part of the free opening
-                offset = self.facet_points.batch(ids, self.reached_eigenstrain).shrinkage_opening
-            self.contacts.add(batch, offset=offset)
+                points = self.facet_points
+                offset = (
+                    self.reached_eigenstrain[points.beam[ids]]
+                    * points.shrinkage_opening_per_strain[ids]
+                )
+            self.contacts.add(self.facet_points.batch(ids, self.beam_eigenstrain), offset=offset)
 
     def rebase_eigenstrain(self, eta: float, beam_eigenstrain) -> None:
         """Keep the eigenstrain reached at multiplier `eta` as a fixed part and make
@@ -207,22 +203,29 @@ class SpringNetwork:
         (a drying whose profile changes) follows the new pattern from the state
         reached.
         """
-        m = self.lattice.n_beams
-        pattern = np.broadcast_to(np.asarray(beam_eigenstrain, dtype=float), (m,)).copy()
-        reached = eta * self.beam_eigenstrain
-        if self.reached_eigenstrain is not None:
-            reached = reached + self.reached_eigenstrain
-        self.reached_eigenstrain = reached
-        fixed = eta * self.beam_eigen
-        self.beam_offset = fixed if self.beam_offset is None else self.beam_offset + fixed
+        if eta:  # the eigenstrain reached, kept
+            reached = eta * self.beam_eigenstrain
+            if self.reached_eigenstrain is not None:
+                reached = reached + self.reached_eigenstrain
+            self.reached_eigenstrain = reached
+            fixed = eta * self.beam_eigen
+            self.beam_offset = fixed if self.beam_offset is None else self.beam_offset + fixed
+            self.contacts.offset = self.contacts.offset + eta * self.contacts.eigen
+        self._set_pattern(beam_eigenstrain)
         c = self.contacts
-        c.offset = c.offset + eta * c.eigen
         facet = c.beam >= 0
         eigen = np.zeros(len(c))  # plates: no shrinkage opening of their own
         eigen[facet] = (
-            pattern[c.beam[facet]] * self.facet_points.shrinkage_opening_per_strain[c.ids[facet]]
+            self.beam_eigenstrain[c.beam[facet]]
+            * self.facet_points.shrinkage_opening_per_strain[c.ids[facet]]
         )
         c.eigen = eigen
+
+    def _set_pattern(self, beam_eigenstrain) -> None:
+        """Make `beam_eigenstrain` ((m,) or a scalar) the beams' eigenstrain per unit
+        multiplier, and its axial mode deformations ``eps l`` the beams' ``beam_eigen``."""
+        m = self.lattice.n_beams
+        pattern = np.broadcast_to(np.asarray(beam_eigenstrain, dtype=float), (m,)).copy()
         self.beam_eigenstrain = pattern
         self.beam_eigen = np.zeros(3 * m)
         self.beam_eigen[0::3] = pattern * self.lattice.beam_length
