@@ -332,8 +332,12 @@ def test_energy_given_up_at_contact_switches_is_counted():
     )
     work = np.abs(result.work_external).max()
     # the case has such a switch: without counting it the balance is off by its size
-    assert abs(result.contact_released_energy) / work > 1e-6
-    assert result.energy_balance_error < 1e-9
+    assert abs(result.contact_released_energy) / work > 1e-5
+    # the whole test runs (its start has a plate that would pull, which stopped it
+    # before the plate could rest at zero force), and its balance is at the solver's
+    # accuracy (3.6e-9 over 48 events of the test past its peak with friction)
+    assert result.force[result.of_stage("bending")].max() > 100.0
+    assert result.energy_balance_error < 1e-8
 
 
 def test_a_beam_broken_through_ends_the_test_without_a_load_path():
@@ -464,6 +468,84 @@ def test_a_hinged_plate_that_lets_go_keeps_its_turn(lattice):
     assert abs(kept) > 1e-5  # rad
     assert kept == pytest.approx(beneath, rel=0.05)
     assert solver.u[theta] == pytest.approx(kept, rel=1e-6)  # the hinge carries nothing
+
+
+def test_a_crack_opening_by_itself_rests_the_plate_until_the_controlled_opening_catches_up(
+    lattice,
+):
+    """A notch-tip beam in residual tension (a shrinking patch just above the tip, the
+    notch cut before it) is left at 0.999 of its strength when the test starts: it
+    breaks at once, and the crack opens by itself further than the controlled opening.
+    Holding the opening would need the plate to pull. The plate rests at zero force
+    instead, and the test goes on from the opening the specimen took without it: the
+    same state as under displacement control, where the plate lost contact (two
+    independent paths). Before, the run stopped there: "the loading plate has let go".
+    """
+    middle = lattice.positions[lattice.beam_cells].mean(axis=1)
+    x, y = middle[:, 0] - BEAM.length / 2, middle[:, 1]
+    patch = (np.abs(x) < 0.006) & (y > NOTCHED.notch_depth) & (y < NOTCHED.notch_depth + 0.008)
+    eigenstrain = np.where(patch, -4e-4, 0.0)
+    loose = 1e-2  # a strain no beam reaches; rotations never count
+
+    def run(critical_strain, control, observer=None):
+        return run_lattice_bending(
+            lattice,
+            NOTCHED,
+            LAYOUT,
+            LatticeBendingLoading(control=control, max_displacement=2e-4),
+            FailureCriterion(critical_strain, 1e12),
+            ContactLaw(0.3),
+            beam_eigenstrain=eigenstrain,
+            notch_before=True,
+            density=2400.0,
+            observer=observer,
+        )
+
+    free, setup = run(np.full(lattice.n_beams, loose), "crack_opening")
+    strain = loose * np.sqrt(free.stage_ends["resting"].failure_index)  # at the test start
+    ends = lattice.positions[lattice.beam_cells][:, :, 0] - BEAM.length / 2
+    tip = np.flatnonzero((ends[:, 0] * ends[:, 1] < 0) & patch)
+    beam = tip[np.argmax(strain[tip])]
+    assert strain[beam] > 1e-4  # in tension
+    critical = np.full(lattice.n_beams, loose)
+    critical[beam] = strain[beam] / np.sqrt(0.999)
+    opening = lattice_bending_stages(
+        setup, LatticeBendingLoading(control="crack_opening"), shrinkage=False
+    )[-1].control
+
+    def after_the_break(control):
+        states = []
+        result, _ = run(
+            critical,
+            control,
+            observer=lambda event, u, intact: states.append((event.stage, event.kind, u.copy())),
+        )
+        assert list(zip(result.broken_order, result.broken_stage, strict=True)) == [
+            (beam, "bending")
+        ]
+        # the test went on to its end (the limit of the opening or the displacement)
+        assert result.stop_reason == StopReason.MAX_DISPLACEMENT, result.stop_detail
+        rows = np.flatnonzero(result.of_stage("bending"))
+        at = rows[list(result.kind[rows]).index("break")]
+        bending = [(kind, u) for stage, kind, u in states if stage == "bending"]
+        start = opening @ bending[0][1]
+        settled = next(u for kind, u in bending[at - rows[0] :] if kind == "settled")
+        return result, rows, at, opening @ settled - start
+
+    result, rows, at, caught_up = after_the_break("crack_opening")
+    force = result.force[rows]
+    assert result.load[at] < 1e-7  # the break came at once (m of opening)
+    settled = at + 1
+    assert result.kind[settled] == "settled"
+    assert abs(result.force[settled]) < 1e-4 * result.force[at]  # the plate rests
+    assert result.load[settled] == pytest.approx(caught_up, rel=1e-12)
+    assert caught_up > 10 * result.load[at]  # the crack opened by itself
+    assert force.min() > -1e-9 * force.max()  # the plate never pulls
+    assert force.max() > 1e3 * result.force[at]  # and the test went on
+    assert result.energy_balance_error < 1e-8
+    # under displacement control the plate loses contact: the same state
+    _, _, _, opened = after_the_break("displacement")
+    assert opened == pytest.approx(caught_up, rel=1e-5)
 
 
 # ---------------------------------------------------------------- a shared shrinkage stage

@@ -484,6 +484,51 @@ class FractureSolver:
             path_stiffness=self._load_path,
         )
 
+    def _plate_pulls(self, state: State, lam: float) -> bool:
+        """Whether, under crack-opening control, holding the opening at `lam` needs the
+        loading plate to pull (a force below zero, beyond round-off)."""
+        stage, system = self._stage, self._system
+        return (
+            stage.control is not None
+            and stage.load_body is not None
+            and system.force(state, lam) < -system.force_floor
+        )
+
+    def _opening_catches_up(self, state: State, lam: float) -> tuple[State, float | None]:
+        """The state where the loading plate rests at zero force, and its load parameter.
+
+        A break (or a tooth) can let the crack open by itself beyond the controlled
+        opening, driven by residual stresses (a notch cut after drying leaves its tip at
+        its strength): holding the opening would then need the plate to pull, which a
+        plate pressing on the specimen cannot. The machine backs off instead: the force
+        falls to zero and the opening is whatever the specimen takes without the plate,
+        then the test waits until the controlled opening catches up with it (as the
+        displacement control waits for a plate that lost contact). For the present beams
+        and contact states the solution is affine in the load parameter, so that state
+        is the one at ``lam* = -P_a / P_b``, where the force ``P_a + lam P_b`` is zero:
+        the run goes on from there. Returns the state made complete, and ``lam*``, or
+        None when the force does not grow with the opening or ``lam*`` is not inside
+        the stage (the plate then lets go, as before: a free motion).
+
+        The energy the jump gives up is the stored energy's fall (no external work: the
+        plate's force is zero at the end, and inside an avalanche the avalanche counts
+        it, as for a break); it goes with the contact switches outside an avalanche.
+        """
+        if not state.complete:
+            state = self._guarded(state, lam, None)
+        if not state.load_b > 0:
+            return state, None
+        caught_up = -state.load_a / state.load_b
+        if not lam < caught_up < self._stage.end:
+            return state, None
+        if self._pending_release is None:
+            jump = self.network.stored_energy(state.forces(lam)) - self.network.stored_energy(
+                state.forces(caught_up)
+            )
+            self.released += jump
+            self.contact_released += jump
+        return state, caught_up
+
     def _loaded(self) -> bool:
         """Whether the stage's loading body touches the specimen (True if it has none)."""
         body = self._stage.load_body
@@ -524,6 +569,11 @@ class FractureSolver:
                         StopReason.MAX_EVENTS,
                         f"{self.options.max_events} events recorded, the safety limit",
                     )
+                if self._plate_pulls(state, lam):
+                    state, caught_up = self._opening_catches_up(state, lam)
+                    if caught_up is not None:
+                        lam = caught_up
+                        continue
                 changes = self._contact_changes(
                     state, lam, tension_first=iterations < _TENSION_FIRST_ITERATIONS
                 )
