@@ -23,10 +23,12 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
+from beamparticle import __version__
 from beamparticle.campaigns.overrides import apply_overrides, dotted_overrides, section_present
 from beamparticle.campaigns.realization import config_as_run
 from beamparticle.campaigns.schema import MODELS_KEY, CampaignFile
 from beamparticle.errors import InputError
+from beamparticle.info import source_digest
 from beamparticle.sections import format_validation_error
 from beamparticle.study import load_study, parse_study
 
@@ -143,7 +145,10 @@ class Campaign:
         """The campaign as JSON data: what a resumed campaign must match.
 
         Holds the file's settings and every case x model config as run (without its
-        seed), so that a change of the file, of a base study or of ``--quick`` shows.
+        seed), so that a change of the file, of a base study or of ``--quick`` shows,
+        and the package's version and source digest
+        (:func:`~beamparticle.info.source_digest`): realizations and shared stages
+        computed by other code do not belong to it either.
         """
         configs = {}
         for case in self.cases:
@@ -154,6 +159,7 @@ class Campaign:
                 configs[case][model.name] = dump
         settings = self.file.model_dump(mode="json", exclude={"models", "cases"})
         data = {
+            "code": {"beamparticle": __version__, "source": source_digest()},
             "quick": self.quick,
             "settings": settings,
             "seeds": {m.name: list(m.seeds) for m in self.models},

@@ -4,12 +4,16 @@ Every bad file is checked through :func:`load_campaign` (what the command calls 
 a few of them, the options and a changed file on resume through the command itself.
 """
 
+import json
+
 import pytest
 
+from beamparticle import __version__
 from beamparticle.campaigns import cluster
 from beamparticle.campaigns.resolve import load_campaign
 from beamparticle.campaigns.resume import prepare_output
 from beamparticle.errors import InputError
+from beamparticle.info import source_digest
 from tests.campaign_helpers import TWO_CASES, write_campaign
 from tests.cli_helpers import beamparticle
 
@@ -188,3 +192,19 @@ def test_changed_campaign_is_refused_on_resume(tmp_path):
     assert quick.returncode == 2 and "quick: False -> True" in quick.stderr
     fresh = beamparticle("campaign", path, "--out", out)
     assert fresh.returncode == 2 and "pass --resume" in fresh.stderr
+
+
+def test_a_campaign_started_by_other_code_is_refused_on_resume(tmp_path):
+    """Realizations and shared stages computed by another version of the code do not
+    belong to the campaign: a resume names the source digest that changed."""
+    path = write_campaign(tmp_path, GOOD)
+    out = tmp_path / "out"
+    prepare_output(load_campaign(path), out, resume=False)
+    stored = json.loads((out / "campaign.json").read_text())
+    assert stored["code"] == {"beamparticle": __version__, "source": source_digest()}
+    stored["code"]["source"] = "0123456789abcdef"  # as another install wrote it
+    (out / "campaign.json").write_text(json.dumps(stored))
+    result = beamparticle("campaign", path, "--out", out, "--resume", "--workers", "1")
+    assert result.returncode == 2
+    assert f"code.source: '0123456789abcdef' -> '{source_digest()}'" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
