@@ -52,6 +52,9 @@ def test_uniaxial_tension_localises_one_crack(tmp_path):
     assert results["stop_reason"] == "force_fraction"
     assert results["crack_height_coverage"] > 0.9
     assert results["crack_band_width_m"] < 4 * 0.004  # quick mode: 4 mm cells
+    # a crack through the section: its broken facets are a path across its height, at
+    # least as long, and one crack (not a band of them) is not three times as long
+    assert 1.0 <= results["crack_facets_over_section"] < 3.0
 
 
 def test_demo_study_is_the_coupled_drying_and_bending(tmp_path):

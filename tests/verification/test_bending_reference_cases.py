@@ -102,11 +102,48 @@ def test_the_notched_beam_after_drying_starts_its_test(tmp_path):
 
 
 def test_a_plate_that_lets_go_under_opening_control_is_said_so(tmp_path):
-    """Case 4, seed 2, at the example's values: an avalanche at 5 times the opening of
-    the peak springs the beam away from the loading plate, and the load can no longer
-    hold the crack opening. The stop says that, not "or the specimen broke through"."""
+    """Case 4, seed 2, at the example's values: an avalanche at 10 times the opening of
+    the peak springs the beam away from the loading plate. The plate rests at zero
+    force while the opening catches up, again and again in the avalanche, until the
+    force no longer grows with the opening: the load can no longer hold it. The force
+    had fallen below its fraction of the peak by then, so the test ended on its force,
+    and the stop says why, not "or the specimen broke through". (Before the plate could
+    rest, the first jump already stopped the test: "no load path".)"""
     notch = {"notch_depth": 0.05, "notch_width": 0.002}
     results, events = run(tmp_path, "drying_bending_fe.toml", 2, specimen=notch)
-    assert results["stop_reason"] == StopReason.NO_LOAD_PATH
+    assert results["stop_reason"] == StopReason.FORCE_FRACTION
     assert "the loading plate has let go of the specimen" in results["stop_detail"]
     assert "broke" not in results["stop_detail"]
+    stable = np.asarray(events["stable"]).astype(str) == "True"
+    bending = events[(events["stage"] == "bending") & stable]
+    assert bending["force_N"].min() > -1e-9 * results["peak_force_N"]
+
+
+def test_the_sawtooth_notched_beam_after_drying_waits_for_its_crack_opening(tmp_path):
+    """Case 4 of the saw-tooth study (one year of drying, the strength calibrated on
+    case 1), seed 1: the second tooth of the test, at a beam of the notch tip at 0.10 um
+    of opening, let the crack open by itself under the drying's stresses, and holding
+    the opening would have needed the plate to pull: the run stopped at 3.7 N, "the
+    loading plate has let go". The plate now rests at zero force until the opening
+    catches up, and the test runs to its end."""
+    notch = {"notch_depth": 0.05, "notch_width": 0.002}
+    failure = {  # as the campaign calibrated them, the rotation scaled with the strain
+        "critical_strain": 6.741909921830375e-05,
+        "critical_rotation": 0.0011236516536383958,
+        "law": "sawtooth",
+        "fracture_energy": 100.0,
+        "teeth": 10,
+    }
+    results, events = run(
+        tmp_path,
+        "drying_bending_fe.toml",
+        1,
+        specimen=notch,
+        failure=failure,
+        loading={"max_displacement": 1.5e-3},
+    )
+    assert results["stop_reason"] == StopReason.FORCE_FRACTION
+    assert results["peak_force_N"] > 600.0  # 760.6 N
+    bending = events[events["stage"] == "bending"]
+    assert bending["force_N"].min() > -1e-9 * results["peak_force_N"]
+    assert results["energy_balance_error"] < 1e-8

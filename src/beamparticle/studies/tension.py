@@ -98,6 +98,10 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
             "crack_position_m": position,
             "crack_band_width_m": width,
             "crack_height_coverage": coverage,
+            # the crack's geometry: the facets of the removed beams over the section
+            "crack_facets_over_section": float(
+                lattice.facet_length[~result.intact].sum() / config.specimen.height
+            ),
             "n_cells": lattice.n_cells,
             "n_beams": lattice.n_beams,
             "beam_modulus": properties.beam_modulus,
@@ -105,7 +109,8 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
         }
     )
     if config.failure.law == "sawtooth":
-        # the energy the beams dissipated over G_F times the section the crack cuts
+        # the energy the beams dissipated over G_F times the section the crack cuts: the
+        # tortuosity factor of the energy (crack_facets_over_section that of the geometry)
         section = config.failure.fracture_energy * area
         summary["dissipation_over_gf_section"] = result.beam_dissipated_energy / section
     return summary
