@@ -99,7 +99,10 @@ class Study:
     Studies with a ``[shrinkage]`` section also accept ``drying_solver=`` in `run`
     (see :func:`run_study`); those with `shares_stages` accept ``stage_checkpoints=``
     too (a :class:`~beamparticle.lattice.bending.StageCheckpoints`: a lattice's
-    shrinkage stage shared by the runs of the same mesh and drying).
+    shrinkage stage shared by the runs of the same mesh and drying). Those with
+    `reads_dryings` compute FE dryings of their own (not from a ``[shrinkage]``
+    section) through ``drying_solver=`` too: a campaign lends them its shared dryings,
+    computed by the first realization that needs one and read by the others.
     """
 
     name: str
@@ -109,6 +112,7 @@ class Study:
     quick: Callable[[Any], Any] | None = None
     size: Callable[[Any], ProblemSize] | None = None
     shares_stages: bool = False
+    reads_dryings: bool = False
 
     def quick_config(self, config):
         """Return the quick version of `config` (validated; the same if none is defined)."""

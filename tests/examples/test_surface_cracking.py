@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from beamparticle.io.tables import read_csv
+from beamparticle.study import parse_study, run_study
 from tests.cli_helpers import EXAMPLES, beamparticle, beamparticle_in_process
 
 EXAMPLE = EXAMPLES / "surface_cracking.toml"
@@ -167,3 +168,12 @@ def test_restraints_as_cases_of_a_campaign_average_the_crack_statistics(tmp_path
         expected = np.mean([t["crack_length_per_area_m_per_m2"] for t in tables], axis=0)
         np.testing.assert_allclose(table["mean"][rows], expected, rtol=1e-12)
         assert np.all(table["n"][rows] == 2)
+    # the four realizations dry the same skin: one FE drying, computed by the first and
+    # read by the others, and a realization that read it is the run alone, bit for bit
+    assert len(list((out / "shared").glob("drying-*.npz"))) == 1
+    wall = out / "cases" / "wall" / "lattice" / "seed-2"
+    config = json.loads((wall / "summary.json").read_text())["config"]
+    alone = tmp_path / "alone"
+    run_study(parse_study(config, source="seed-2"), alone)
+    for table in ("skin_shrinkage.csv", "events.csv", "breaks.csv", "statistics_vs_time.csv"):
+        assert (alone / table).read_bytes() == (wall / table).read_bytes(), table

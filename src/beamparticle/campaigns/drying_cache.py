@@ -135,17 +135,22 @@ class SharedDrying:
     """A ``drying_solver`` that reads the dryings stored in `directory`.
 
     Called as :func:`~beamparticle.drying.simulate_drying` is; a drying not stored yet
-    is computed and stored (with a warning: a campaign computes its dryings first).
+    is computed and stored: with a warning when the campaign computed its dryings
+    first (`computed_first`, the ``[shrinkage]`` drying of a case), quietly for the
+    dryings a study makes of its own (the first realization that needs one computes
+    it, the others read it).
     """
 
     directory: Path
+    computed_first: bool = True
 
     def __call__(self, specimen: Specimen, config: DryingConfig, *, progress=None):
         drying = DryingInput(specimen, config)
         path = drying.path(self.directory)
         if path.exists():
             return load_drying(drying, path)
-        logger.warning("drying %s was not computed beforehand: computing it", drying.key)
+        log = logger.warning if self.computed_first else logger.info
+        log("drying %s was not computed beforehand: computing it", drying.key)
         result = simulate_drying(specimen, config, progress=progress)
         save_drying(result, drying, path)
         return result

@@ -137,7 +137,11 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
     from threadpoolctl import threadpool_limits
 
     started = time.perf_counter()
-    solver = None if realization.drying is None else SharedDrying(Path(shared))
+    solver = None
+    if realization.drying is not None:
+        solver = SharedDrying(Path(shared))
+    elif get_study(realization.config.study).reads_dryings:
+        solver = SharedDrying(Path(shared), computed_first=False)
     stages = SharedStages(Path(shared)) if realization.shares_stages else None
     try:
         with threadpool_limits(limits=1):

@@ -591,4 +591,5 @@ STUDY = Study(
     "plan view of a drying skin on its substrate: crack network and its image statistics",
     quick=quick,
     size=size,
+    reads_dryings=True,
 )
