@@ -40,6 +40,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 import scipy.sparse as sp  # noqa: E402
 
+from beamparticle.geometry.specimen import Specimen  # noqa: E402
 from beamparticle.lattice.backends import get_backend  # noqa: E402
 from beamparticle.lattice.skin import skin_foundation  # noqa: E402
 from beamparticle.lattice.springs import SpringNetwork  # noqa: E402
@@ -53,8 +54,6 @@ EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "surface_cracking.t
 def floor_per_break(config, repeat: int = 20) -> tuple[float, float]:
     """(solve, update) seconds: one solve with the factor of the intact skin of `config`
     and one rank-3 downdate of it by a beam's three modes (medians of `repeat`)."""
-    from beamparticle.geometry.specimen import Specimen
-
     surface = config.surface
     lattice, _ = lattice_for_study(
         Specimen(surface.width, surface.height, surface.skin_depth),

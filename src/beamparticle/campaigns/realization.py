@@ -137,11 +137,11 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
     from threadpoolctl import threadpool_limits
 
     started = time.perf_counter()
+    # the case's [shrinkage] drying, computed first, or the dryings a study makes itself
+    computed_first = realization.drying is not None
     solver = None
-    if realization.drying is not None:
-        solver = SharedDrying(Path(shared))
-    elif get_study(realization.config.study).reads_dryings:
-        solver = SharedDrying(Path(shared), computed_first=False)
+    if computed_first or get_study(realization.config.study).reads_dryings:
+        solver = SharedDrying(Path(shared), computed_first=computed_first)
     stages = SharedStages(Path(shared)) if realization.shares_stages else None
     try:
         with threadpool_limits(limits=1):

@@ -149,6 +149,11 @@ class ContactPoints:
         beams = np.asarray(beams)
         return np.column_stack([2 * beams, 2 * beams + 1]).ravel()
 
+    def shrinkage_opening(self, ids: np.ndarray, beam_eigenstrain: np.ndarray) -> np.ndarray:
+        """The free opening (m) of the points `ids` under the beams' `beam_eigenstrain`
+        ((m,), per unit multiplier): ``eps l`` of each point's beam."""
+        return beam_eigenstrain[self.beam[ids]] * self.shrinkage_opening_per_strain[ids]
+
     def batch(self, ids: np.ndarray, beam_eigenstrain: np.ndarray) -> ContactBatch:
         """Return the points `ids` to create, with the shrinkage opening of `beam_eigenstrain`."""
         ids = np.asarray(ids, dtype=np.int64)
@@ -160,7 +165,7 @@ class ContactPoints:
             normal_stiffness=self.normal_stiffness[ids],
             tangential_stiffness=self.tangential_stiffness[ids],
             friction=np.full(len(ids), self.friction_coefficient),
-            shrinkage_opening=beam_eigenstrain[beam] * self.shrinkage_opening_per_strain[ids],
+            shrinkage_opening=self.shrinkage_opening(ids, beam_eigenstrain),
             ids=ids,
             beam=beam,
         )

@@ -184,11 +184,7 @@ class SpringNetwork:
             ids = self.facet_points.of_beams(beams)
             offset = None
             if self.reached_eigenstrain is not None:  # the fixed part of the free opening
-                points = self.facet_points
-                offset = (
-                    self.reached_eigenstrain[points.beam[ids]]
-                    * points.shrinkage_opening_per_strain[ids]
-                )
+                offset = self.facet_points.shrinkage_opening(ids, self.reached_eigenstrain)
             self.contacts.add(self.facet_points.batch(ids, self.beam_eigenstrain), offset=offset)
 
     def rebase_eigenstrain(self, eta: float, beam_eigenstrain) -> None:
@@ -215,10 +211,7 @@ class SpringNetwork:
         c = self.contacts
         facet = c.beam >= 0
         eigen = np.zeros(len(c))  # plates: no shrinkage opening of their own
-        eigen[facet] = (
-            self.beam_eigenstrain[c.beam[facet]]
-            * self.facet_points.shrinkage_opening_per_strain[c.ids[facet]]
-        )
+        eigen[facet] = self.facet_points.shrinkage_opening(c.ids[facet], self.beam_eigenstrain)
         c.eigen = eigen
 
     def _set_pattern(self, beam_eigenstrain) -> None:
