@@ -55,6 +55,10 @@ def test_uniaxial_tension_localises_one_crack(tmp_path):
     # a crack through the section: its broken facets are a path across its height, at
     # least as long, and one crack (not a band of them) is not three times as long
     assert 1.0 <= results["crack_facets_over_section"] < 3.0
+    # its projection covers the section at least once, and its facets are no more
+    # inclined to the section, on the whole, than facets of random directions
+    assert results["crack_projected_over_section"] >= 0.95
+    assert 1.0 <= results["crack_tortuosity"] < np.pi / 2
 
 
 def test_demo_study_is_the_coupled_drying_and_bending(tmp_path):

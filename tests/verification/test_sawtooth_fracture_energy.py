@@ -6,9 +6,9 @@ the cell size (G_F = 100 N/m, 10 teeth). Slow (10 s to 3 min each): run by hand 
 Three of the properties asked of the law do not hold yet; their tests are marked as
 expected failures (strict: they fail the suite as soon as they pass, so that the mark is
 taken off; any error but a failed assertion fails them too), with what was measured.
-docs/lattice.md explains where the extra energy goes: the softening beside the crack
-and the teeth given up in avalanches at a fixed load, on top of a crack whose broken
-facets are 1.5 times its projected length.
+docs/lattice.md explains where the extra energy goes: a crack of tortuosity 1.2 that
+branches, the shear and bending of the beams removed, and the softening beside the
+crack.
 """
 
 from pathlib import Path
@@ -51,25 +51,39 @@ def tension(tmp_path_factory):
 
 def test_a_tension_crack_dissipates_at_least_gf_times_its_broken_facets(tension):
     """Each beam removed has dissipated G_F times its facet (its envelope is scaled so),
-    and beams that only soften dissipate more: the energy over G_F times the section is
-    at least what the broken facets add up to over the section, which a crack through
-    the section makes at least 1. (Measured: 2.35 and 1.51.)"""
+    more with bending and shear, and beams that only soften dissipate more: the energy
+    over G_F times the section is at least what the broken facets add up to over the
+    section, which a crack through the section makes at least 1. The energy is that of
+    the removed beams and that of the others. (Measured: 2.35 = 1.80 + 0.55, facets
+    1.51.)"""
     assert tension["crack_height_coverage"] > 0.9
     assert tension["crack_facets_over_section"] >= 1.0
-    assert tension["dissipation_over_gf_section"] >= tension["crack_facets_over_section"]
+    assert tension["dissipation_in_crack_over_gf_section"] >= tension["crack_facets_over_section"]
+    assert tension["dissipation_over_gf_section"] == pytest.approx(
+        tension["dissipation_in_crack_over_gf_section"]
+        + tension["dissipation_beside_crack_over_gf_section"],
+        rel=1e-9,
+    )
+
+
+def test_a_tension_crack_has_a_tortuosity_between_1_and_1_5(tension):
+    """The crack's broken facets over their projection on the section (measured 1.22;
+    facets of random directions would give pi / 2)."""
+    assert 1.0 <= tension["crack_tortuosity"] <= 1.5
+    assert tension["crack_projected_over_section"] >= 0.95
 
 
 @pytest.mark.xfail(
     strict=True,
     raises=AssertionError,
-    reason="measured 2.35: the broken facets give 1.51, the softening beside the crack "
-    "0.44 and avalanches at a fixed load about 0.4 (docs/lattice.md)",
+    reason="measured 2.35, while the crack's tortuosity is 1.22: it branches (its facets "
+    "project to 1.24 sections), its removed beams give up 1.80 (G_F times their facets, "
+    "1.51, and the energy of their shear and bending modes) and the beams beside it 0.55 "
+    "(docs/lattice.md)",
 )
 def test_a_tension_crack_dissipates_gf_times_a_tortuosity_between_1_and_1_5(tension):
     factor = tension["dissipation_over_gf_section"]
-    assert 1.0 <= factor <= 1.5, (
-        f"{factor:.3g} (facets {tension['crack_facets_over_section']:.3g})"
-    )
+    assert 1.0 <= factor <= 1.5, f"{factor:.3g} (tortuosity {tension['crack_tortuosity']:.3g})"
 
 
 CELLS = (0.004, 0.003, 0.002)

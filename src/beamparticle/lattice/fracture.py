@@ -223,6 +223,8 @@ class FractureSolver:
         # what the softening and breaking beams gave up themselves (the rest of the
         # released energy is the redistribution at a fixed load: a snap-back's surplus)
         self.beam_dissipated = 0.0
+        #: (m,) the same for each beam (J): where the dissipation lies
+        self.beam_dissipated_each = np.zeros(lattice.n_beams)
         self.softening = softening
         self._teeth = None
         self._tooth = np.zeros(lattice.n_beams, dtype=np.int64)  # each beam's tooth
@@ -1050,6 +1052,7 @@ class FractureSolver:
                 k = int(self._tooth[beam])
                 own *= 1.0 - ratios[k + 1] / ratios[k]
             self.beam_dissipated += own
+            self.beam_dissipated_each[beam] += own
         self._record(
             kind,
             state,
@@ -1178,4 +1181,5 @@ class FractureSolver:
             contact_released_energy=self.contact_released,
             softening_released_energy=self.softening_released,
             beam_dissipated_energy=self.beam_dissipated,
+            beam_dissipated_each=self.beam_dissipated_each.copy(),
         )

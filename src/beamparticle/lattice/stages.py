@@ -266,6 +266,8 @@ class FractureResult:
     #: the energy (J) softening and breaking beams gave up themselves (with saw-tooth
     #: softening; the rest of the released energy is redistribution at fixed loads)
     beam_dissipated_energy: float = 0.0
+    #: (m,) the part of it each beam gave up (J; zeros for brittle beams)
+    beam_dissipated_each: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
     def energy_balance_error(self) -> float:

@@ -8,13 +8,15 @@ is the sum of the reactions on the right face, the displacement that of its firs
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from beamparticle.lattice.model import Lattice, dof
 from beamparticle.lattice.stages import FractureResult, Stage
 from beamparticle.stopping import StopReason
 
-__all__ = ["tension_stage", "crack_band"]
+__all__ = ["CrackGeometry", "crack_band", "crack_geometry", "tension_stage"]
 
 
 def tension_stage(
@@ -69,3 +71,39 @@ def crack_band(lattice: Lattice, result: FractureResult) -> tuple[float, float, 
     ymin, ymax = lattice.specimen.bounds[1], lattice.specimen.bounds[3]
     coverage = float(np.ptp(centre[near, 1]) / (ymax - ymin)) if near.any() else 0.0
     return position, width, coverage
+
+
+@dataclass(frozen=True)
+class CrackGeometry:
+    """The facets of the removed beams of a specimen pulled along x, over its height.
+
+    Attributes
+    ----------
+    facets_over_section : float
+        Their length over the height: the crack's area over the section it cuts.
+    projected_over_section : float
+        Their length projected on the section (on y), over the height: 1 for one crack
+        through it, more where it branches or two cracks overlap, less if it is not
+        through.
+    tortuosity : float
+        The first over the second: the crack's area over its projected area (1 for
+        facets all across the pull, ``pi / 2`` for facets of random directions).
+    """
+
+    facets_over_section: float
+    projected_over_section: float
+    tortuosity: float
+
+
+def crack_geometry(lattice: Lattice, removed: np.ndarray, height: float) -> CrackGeometry:
+    """The geometry of the crack of the `removed` beams (mask) of a specimen of `height` (m)
+    pulled along x. A beam's facet is normal to it: its projection on the section is
+    its length times the x part of the beam's direction."""
+    length = lattice.facet_length[removed]
+    projected = length * np.abs(lattice.beam_direction[removed, 0])
+    total, across = float(length.sum()), float(projected.sum())
+    return CrackGeometry(
+        facets_over_section=total / height,
+        projected_over_section=across / height,
+        tortuosity=total / across if across > 0 else float("nan"),
+    )

@@ -21,7 +21,7 @@ from beamparticle.config import (
     StudyConfig,
 )
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver
-from beamparticle.lattice.tension import crack_band, tension_stage
+from beamparticle.lattice.tension import crack_band, crack_geometry, tension_stage
 from beamparticle.studies.common import (
     contact_law_from_config,
     criterion_from_config,
@@ -92,16 +92,20 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
     position, width, coverage = crack_band(lattice, result)
     summary = curve_summary(result, "tension")
     area = config.specimen.height * config.specimen.thickness
+    removed = ~result.intact
+    crack = crack_geometry(lattice, removed, config.specimen.height)
     summary.update(
         {
             "tensile_strength_Pa": summary["peak_force_N"] / area,
             "crack_position_m": position,
             "crack_band_width_m": width,
             "crack_height_coverage": coverage,
-            # the crack's geometry: the facets of the removed beams over the section
-            "crack_facets_over_section": float(
-                lattice.facet_length[~result.intact].sum() / config.specimen.height
-            ),
+            # the crack's geometry: the facets of the removed beams over the section,
+            # their projection on the section (above 1: the crack branches or doubles)
+            # and the ratio of the two (the crack's tortuosity)
+            "crack_facets_over_section": crack.facets_over_section,
+            "crack_projected_over_section": crack.projected_over_section,
+            "crack_tortuosity": crack.tortuosity,
             "n_cells": lattice.n_cells,
             "n_beams": lattice.n_beams,
             "beam_modulus": properties.beam_modulus,
@@ -113,6 +117,10 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
         # tortuosity factor of the energy (crack_facets_over_section that of the geometry)
         section = config.failure.fracture_energy * area
         summary["dissipation_over_gf_section"] = result.beam_dissipated_energy / section
+        # where it lies: in the beams removed (the crack) and in those that only softened
+        each = result.beam_dissipated_each
+        summary["dissipation_in_crack_over_gf_section"] = float(each[removed].sum() / section)
+        summary["dissipation_beside_crack_over_gf_section"] = float(each[~removed].sum() / section)
     return summary
 
 

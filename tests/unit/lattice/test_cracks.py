@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from beamparticle.lattice.cracks import crack_labels, face_cracks
+from beamparticle.lattice.tension import crack_geometry
 from tests.fracture_helpers import square_grid_lattice
 
 PITCH, NX, NY = 0.002, 12, 6
@@ -67,3 +68,45 @@ def test_the_opening_of_a_crack_under_free_shrinkage(grid):
         grid, broken, np.zeros(grid.n_dofs), faces=("bottom",), beam_eigenstrain=strain
     )
     assert held.mean_opening[0] == pytest.approx(-strain * PITCH, rel=1e-9)
+
+
+def horizontal_facet(lattice, column, row):
+    """The beam between the cells of `column` in rows `row` and `row + 1`: the facet
+    along y = (row + 1) * pitch from x = column * pitch to (column + 1) * pitch."""
+    cells = lattice.beam_cells
+    x = lattice.positions[cells, 0].mean(axis=1)
+    y = lattice.positions[cells, 1]
+    column_of = np.floor(x / PITCH).astype(int)
+    line = (row + 1) * PITCH
+    crossing = (y.min(axis=1) < line) & (y.max(axis=1) > line)
+    return np.flatnonzero(crossing & (column_of == column))
+
+
+def test_the_geometry_of_straight_doubled_and_stepped_cracks(grid):
+    """Counted by hand on the grid: a crack straight through the height, two of them, and
+    one that steps sideways by a cell half way up (a facet along the pull, which adds
+    to its area and not to its projection)."""
+    height = NY * PITCH
+    removed = np.zeros(grid.n_beams, dtype=bool)
+    removed[vertical_crack(grid, 4, range(NY))] = True
+    one = crack_geometry(grid, removed, height)
+    assert (one.facets_over_section, one.projected_over_section, one.tortuosity) == (
+        pytest.approx(1.0, rel=1e-12),
+        pytest.approx(1.0, rel=1e-12),
+        pytest.approx(1.0, rel=1e-12),
+    )
+    removed[vertical_crack(grid, 8, range(NY))] = True
+    two = crack_geometry(grid, removed, height)
+    assert two.facets_over_section == pytest.approx(2.0, rel=1e-12)
+    assert two.projected_over_section == pytest.approx(2.0, rel=1e-12)
+    assert two.tortuosity == pytest.approx(1.0, rel=1e-12)
+    stepped = np.zeros(grid.n_beams, dtype=bool)
+    stepped[vertical_crack(grid, 4, [0, 1, 2])] = True
+    step = horizontal_facet(grid, 4, 2)
+    assert step.size == 1
+    stepped[step] = True
+    stepped[vertical_crack(grid, 5, [3, 4, 5])] = True
+    geometry = crack_geometry(grid, stepped, height)
+    assert geometry.facets_over_section == pytest.approx(7 / 6, rel=1e-12)
+    assert geometry.projected_over_section == pytest.approx(1.0, rel=1e-12)
+    assert geometry.tortuosity == pytest.approx(7 / 6, rel=1e-12)

@@ -99,6 +99,7 @@ def test_one_beam_in_tension_follows_its_teeth_and_dissipates_gf_times_its_facet
     assert result.released_energy[-1] == pytest.approx(G_F * facet_area, rel=1e-9)
     # alone, the beam gives up all that is released: no redistribution
     assert result.beam_dissipated_energy == pytest.approx(G_F * facet_area, rel=1e-9)
+    np.testing.assert_allclose(result.beam_dissipated_each, [G_F * facet_area], rtol=1e-9)
     assert result.softening_released_energy == pytest.approx(
         G_F * facet_area
         - 0.5
