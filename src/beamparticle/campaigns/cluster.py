@@ -28,6 +28,8 @@ __all__ = ["campaign_client", "default_workers"]
 
 #: seconds to wait for an existing scheduler
 CONNECT_TIMEOUT = 10
+#: where a local cluster's scheduler serves its HTTP routes: loopback, a free port
+LOOPBACK_ANY_PORT = "127.0.0.1:0"
 
 
 def default_workers() -> int:
@@ -72,7 +74,10 @@ def campaign_client(
             n_workers=workers or default_workers(),
             threads_per_worker=1,
             processes=processes,
-            dashboard_address=None,
+            # no dashboard; the scheduler's own HTTP routes on a free loopback port,
+            # not on 8787 (taken by another cluster, dask would warn and move)
+            dashboard_address=LOOPBACK_ANY_PORT,
+            scheduler_kwargs={"dashboard": False},
             silence_logs=logging.ERROR,
         )
     client = Client(cluster)

@@ -211,3 +211,29 @@ def test_local_workers_start_without_dask_s_malloc_trim_threshold():
     assert worker_environ["OPENBLAS_NUM_THREADS"] == "1"  # the rest of dask's is kept
     # and dask's setting is as it was for what comes after
     assert dask.config.get("distributed.nanny.pre-spawn-environ", default={}) == before
+
+
+def test_a_local_cluster_serves_on_a_free_loopback_port_when_8787_is_taken():
+    """Two campaigns at once (or a user's own cluster) hold dask's default port: the
+    next cluster neither warns nor listens on every interface."""
+    import contextlib
+    import socket
+    import warnings
+
+    from beamparticle.campaigns.cluster import campaign_client
+
+    with socket.socket() as taken:
+        with contextlib.suppress(OSError):  # held already (another cluster): the case
+            taken.bind(("127.0.0.1", 8787))
+            taken.listen()
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")
+            with campaign_client(workers=1, processes=False) as client:
+                bound = client.run_on_scheduler(
+                    lambda dask_scheduler: [  # tornado's listening sockets
+                        s.getsockname()[:2] for s in dask_scheduler.http_server._sockets.values()
+                    ]
+                )
+    (host, port), *_ = bound
+    assert {address for address, _ in bound} == {"127.0.0.1"}
+    assert port != 8787
