@@ -13,8 +13,10 @@ drying (their shrinkage stage makes them the longest) go first, after the drying
 wait for, and then the order given (both are part of the priority: dask runs tasks of
 equal priority in no set order). Of the lattice realizations of one model and seed
 that read the same drying, the first runs before the others, which may then share its
-shrinkage stage (:mod:`~beamparticle.campaigns.stage_cache`). The order changes when a
-realization runs, never what it gives.
+shrinkage stage (:mod:`~beamparticle.campaigns.stage_cache`); if that first task fails
+(its worker died: a realization's own errors are outcomes, not failures of its task),
+the others are submitted again without it and compute the stage themselves. The order
+changes when a realization runs, never what it gives.
 Progress (done, running, failed) goes to a :class:`~beamparticle.progress.Progress`,
 and :attr:`on_group` is told when every realization of a group (a case of a model) is
 over. :meth:`RealizationExecutor.cancel` (a signal received by the campaign) cancels
@@ -72,6 +74,11 @@ def cancelled_on_error(executor: RealizationExecutor) -> Iterator[None]:
     except BaseException:
         executor.cancel()
         raise
+
+
+def _erred(futures: Sequence) -> bool:
+    """Whether any of `futures` has failed."""
+    return any(future.status == "error" for future in futures)
 
 
 def _failure(realization: Realization, error: BaseException) -> RealizationOutcome:
@@ -192,43 +199,59 @@ class RealizationExecutor:
         # the first realization of a model, seed and drying runs the shrinkage stage
         # that the others may share (:mod:`.stage_cache`): they wait for it
         first_drier = {}
+        waits_for = {}  # a realization's future: the first drier's it waits for
         for realization in ordered:
-            drying = realization.drying
-            after = [dryings[drying.key]] if drying is not None and drying.key in dryings else []
+            after = self._dryings_of(realization, dryings)
+            same = None
             if realization.shares_stages:
-                same = (realization.model, realization.seed, drying.key)
-                if same in first_drier:
-                    after.append(first_drier[same])
-            future = self.client.submit(
-                run_realization,
-                realization,
-                self.shared,
-                *after,
-                key=f"{realization.name}-{token}",
-                pure=False,
-                priority=priorities[realization.name],
+                same = (realization.model, realization.seed, realization.drying.key)
+            first = first_drier.get(same) if same is not None else None
+            future = self._submit(
+                realization, [*after, *([first] if first else [])], token, priorities
             )
             futures[future] = realization
-            if realization.shares_stages:
-                first_drier.setdefault(same, future)
+            if first is not None:
+                waits_for[future] = first
+            elif same is not None:
+                first_drier[same] = future
         dryings_and_runs = [*futures, *dryings.values()]
         with self._lock:
             self._futures.update(dryings_and_runs)
         if self._cancelled.is_set():  # cancelled while this batch was being submitted
             self.client.cancel(dryings_and_runs)
-        failed = 0
+        failed = done = 0
+        erred = set()  # the keys of the tasks that raised (their futures are released)
         task = self.progress.start(description, total=len(pending))
         task.update(0, done=0, running=min(len(pending), self._threads()), failed=0)
+        completed = as_completed(futures)
         try:
-            for done, future in enumerate(as_completed(futures), start=1):
+            for future in completed:
                 if self._cancelled.is_set():
                     raise CampaignCancelled
                 realization = futures.pop(future)
                 try:
                     outcome = future.result()
                 except Exception as error:  # the worker died, or the drying failed
+                    erred.add(future.key)
+                    first = waits_for.pop(future, None)
+                    after = self._dryings_of(realization, dryings)
+                    first_erred = first is not None and (
+                        first.key in erred or first.status == "error"
+                    )
+                    if first_erred and not _erred(after):
+                        # it failed with the first drier it waited for (whose worker
+                        # died): it runs its shrinkage stage itself
+                        future.release()
+                        retry = self._submit(realization, after, f"{token}-again", priorities)
+                        futures[retry] = realization
+                        with self._lock:
+                            self._futures.add(retry)
+                            dryings_and_runs.append(retry)
+                        completed.add(retry)
+                        continue
                     outcome = _failure(realization, error)
                 future.release()
+                done += 1
                 outcomes[realization.name] = outcome
                 failed += outcome.status == "failed"
                 with self._lock:
@@ -248,6 +271,25 @@ class RealizationExecutor:
             with self._lock:
                 self._futures.difference_update(dryings_and_runs)
         return [outcomes[r.name] for r in realizations]
+
+    @staticmethod
+    def _dryings_of(realization: Realization, dryings: dict) -> list:
+        """The futures of the dryings `realization` reads that are computed in its batch."""
+        drying = realization.drying
+        return [dryings[drying.key]] if drying is not None and drying.key in dryings else []
+
+    def _submit(self, realization: Realization, after: Sequence, token: str, priorities: dict):
+        """Submit `realization` as a task run after the futures `after`, at its priority
+        of `priorities`."""
+        return self.client.submit(
+            run_realization,
+            realization,
+            self.shared,
+            *after,
+            key=f"{realization.name}-{token}",
+            pure=False,
+            priority=priorities[realization.name],
+        )
 
     def _report_if_over(self, group, groups, over, realizations, outcomes) -> None:
         if self.on_group is None or over[group] != groups[group]:

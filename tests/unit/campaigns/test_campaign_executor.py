@@ -176,3 +176,97 @@ def test_a_cancelled_executor_ends_its_batch_at_once(thread_client, tmp_path, mo
     assert 2 <= len(started) <= 6  # of 40, two workers: about 4 had started
     with pytest.raises(CampaignCancelled):  # and so does any later batch
         executor.run(batch[:1], description="more")
+
+
+def test_realizations_whose_first_drier_failed_run_their_stage_themselves(
+    thread_client, tmp_path, monkeypatch
+):
+    """The first realization of a seed and drying dies (its task fails, as when its
+    worker is killed): those that waited for it to share its stage run without it."""
+
+    def run(realization, shared, *after):
+        if realization.case == "dried":  # the first drier
+            raise RuntimeError("worker killed")
+        return RealizationOutcome(realization, "computed", seconds=0.01)
+
+    monkeypatch.setattr(executor_module, "run_realization", run)
+    monkeypatch.setattr(executor_module, "compute_drying", lambda drying, shared: None)
+    executor = RealizationExecutor(thread_client, tmp_path / "shared")
+    dried = Drying("abc")
+    batch = [
+        realization(tmp_path, "lattice", "dried", 1, dried, True),
+        realization(tmp_path, "lattice", "dried_notched", 1, dried, True),
+        realization(tmp_path, "lattice", "dried_longer", 1, dried, True),
+    ]
+    outcomes = executor.run(batch, description="cases")
+    assert [o.status for o in outcomes] == ["failed", "computed", "computed"]
+    assert "worker killed" in outcomes[0].error
+    assert executor.computed == 2
+
+
+def test_a_failed_drying_fails_the_realizations_that_read_it(thread_client, tmp_path, monkeypatch):
+    """Not retried: without their drying they cannot run."""
+
+    def broken_drying(drying, shared):
+        raise RuntimeError("drying failed")
+
+    runs = []
+
+    def run(realization, shared, *after):
+        runs.append(realization.name)
+        return RealizationOutcome(realization, "computed", seconds=0.01)
+
+    monkeypatch.setattr(executor_module, "run_realization", run)
+    monkeypatch.setattr(executor_module, "compute_drying", broken_drying)
+    executor = RealizationExecutor(thread_client, tmp_path / "shared")
+    dried = Drying("abc")
+    batch = [
+        realization(tmp_path, "lattice", "dried", 1, dried, True),
+        realization(tmp_path, "lattice", "dried_notched", 1, dried, True),
+    ]
+    outcomes = executor.run(batch, description="cases")
+    assert [o.status for o in outcomes] == ["failed", "failed"]
+    assert all("drying failed" in o.error for o in outcomes)
+    assert runs == []
+
+
+def _die_if_first(realization, shared, *after):
+    """A realization task whose worker process dies if it is the first drier."""
+    import os
+
+    if realization.case == "dried":
+        os._exit(1)
+    return RealizationOutcome(realization, "computed", seconds=0.01)
+
+
+def test_realizations_run_when_the_worker_of_their_first_drier_dies(tmp_path, monkeypatch):
+    """The same with a real worker process killed, once (no retry of the killed task)."""
+    import sys
+
+    import cloudpickle
+    import dask
+
+    from beamparticle.campaigns.cluster import campaign_client
+
+    module = sys.modules[__name__]
+    cloudpickle.register_pickle_by_value(module)  # the workers need not import the tests
+    monkeypatch.setattr(executor_module, "run_realization", _die_if_first)
+    dried = Drying("abc")
+    (tmp_path / "shared").mkdir()
+    dried.path(tmp_path / "shared").touch()  # computed before: no drying task
+    batch = [
+        realization(tmp_path, "lattice", "dried", 1, dried, True),
+        realization(tmp_path, "lattice", "dried_notched", 1, dried, True),
+    ]
+    try:
+        with (
+            dask.config.set({"distributed.scheduler.allowed-failures": 0}),
+            campaign_client(workers=1) as client,
+        ):
+            outcomes = RealizationExecutor(client, tmp_path / "shared").run(
+                batch, description="cases"
+            )
+    finally:
+        cloudpickle.unregister_pickle_by_value(module)
+    assert [o.status for o in outcomes] == ["failed", "computed"]
+    assert "KilledWorker" in outcomes[0].error
