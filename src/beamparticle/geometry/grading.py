@@ -130,7 +130,12 @@ def graded_lines(breakpoints: Sequence[float], size: Callable[[np.ndarray], np.n
 
     Each interval between consecutive breakpoints gets ``ceil(int dx / size)`` pieces
     placed at equal increments of ``int dx / size`` (so the spacing follows `size`);
-    the integral is the trapezoidal rule on 401 samples of the interval.
+    the integral is the trapezoidal rule on 401 samples of the interval. No spacing is
+    larger than the largest size within one sample of its ends. Where the size has a
+    kink inside a sample (a zone's edge) and a piece spans only a few samples, a spacing
+    may exceed the size at its own ends: by 1.2 % at two samples per piece. Positions
+    are those of the sampled integral, not of the exact one (with 4,001 samples the FE
+    meshes' lines move by up to 5 % of a 1 mm element in their graded zones).
 
     Parameters
     ----------

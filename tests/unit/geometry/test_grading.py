@@ -2,9 +2,10 @@
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
+from beamparticle.geometry.grading import _SAMPLES as SAMPLES
 from beamparticle.geometry.grading import (
     coordinates_from_sizes,
     distinct_breakpoints,
@@ -57,6 +58,9 @@ def test_graded_lines_keep_breakpoints_and_merge_round_off_duplicates():
     breakpoints=st.lists(st.floats(0.0, 1.0), min_size=0, max_size=5),
     fine=st.floats(0.005, 0.05),
 )
+# a zone edge (0.6) inside a sample of the integral, two samples per fine piece: a
+# spacing 1.2 % above the size at its ends, within the size one sample further
+@example(breakpoints=[0.98828125, 0.0078125], fine=0.005)
 def test_graded_lines_follow_the_size_and_pass_through_every_breakpoint(breakpoints, fine):
     def size(x):
         return linear_size(x, [0.5], fine=fine, coarse=0.1, refined_width=0.2, growth=0.5)
@@ -66,10 +70,17 @@ def test_graded_lines_follow_the_size_and_pass_through_every_breakpoint(breakpoi
     assert x[0] == 0.0 and x[-1] == pytest.approx(1.0, abs=1e-9) and np.all(np.diff(x) > 0)
     for mark in distinct_breakpoints([0.0, 1.0, *breakpoints]):
         assert np.min(np.abs(x - mark)) == 0.0
-    # no spacing larger than the size at its ends (the number of pieces is rounded up),
-    # within the error of the trapezoidal integral where the size grows steeply
+    # no spacing larger than the size within one sample of the integral of its ends (the
+    # number of pieces is rounded up; between samples the density is linear, within the
+    # sizes at the samples); this size is V-shaped, its largest over a span at an end
+    sample = 1.0 / (SAMPLES - 1)  # the longest interval is the whole [0, 1]
     spacing = np.diff(x)
-    assert np.all(spacing <= np.maximum(size(x[:-1]), size(x[1:])) * 1.01)
+    largest = np.maximum(size(x[:-1] - sample), size(x[1:] + sample))
+    assert np.all(spacing <= largest * (1 + 1e-6))
+    # and within 1 % of the size at its ends where no zone edge is near
+    smooth = np.minimum(np.abs(x[:-1] - 0.5), np.abs(x[1:] - 0.5))
+    smooth = np.abs(smooth - 0.1) > 3 * sample  # the zone's edges: 0.5 -+ 0.1
+    assert np.all(spacing[smooth] <= np.maximum(size(x[:-1]), size(x[1:]))[smooth] * (1 + 0.01))
 
 
 def test_mirrored_lists_are_symmetric_node_for_node():
