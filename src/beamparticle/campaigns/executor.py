@@ -76,11 +76,6 @@ def cancelled_on_error(executor: RealizationExecutor) -> Iterator[None]:
         raise
 
 
-def _erred(futures: Sequence) -> bool:
-    """Whether any of `futures` has failed."""
-    return any(future.status == "error" for future in futures)
-
-
 def _failure(realization: Realization, error: BaseException) -> RealizationOutcome:
     message = " ".join(f"{type(error).__name__}: {error}".split())
     return RealizationOutcome(realization, "failed", message)
@@ -205,7 +200,7 @@ class RealizationExecutor:
             same = None
             if realization.shares_stages:
                 same = (realization.model, realization.seed, realization.drying.key)
-            first = first_drier.get(same) if same is not None else None
+            first = first_drier.get(same)  # None is never a key
             future = self._submit(
                 realization, [*after, *([first] if first else [])], token, priorities
             )
@@ -238,7 +233,7 @@ class RealizationExecutor:
                     first_erred = first is not None and (
                         first.key in erred or first.status == "error"
                     )
-                    if first_erred and not _erred(after):
+                    if first_erred and not any(d.status == "error" for d in after):
                         # it failed with the first drier it waited for (whose worker
                         # died): it runs its shrinkage stage itself
                         future.release()
