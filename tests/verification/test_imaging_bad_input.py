@@ -227,9 +227,9 @@ def test_pure_noise_gives_no_confident_fit(tmp_path, rng):
     otsu = analyze(path, "--pixel-size", "5e-5", "--threshold", "otsu", "--out", tmp_path / "otsu")
     assert otsu.returncode == 0, otsu.stderr
     summary = json.loads((tmp_path / "otsu" / "summary.json").read_text())
-    assert summary["results"]["n_regions"] > 0  # Otsu encloses regions in noise...
-    assert "warning: crack area fraction" in otsu.stderr  # ...and the report says so
-    assert summary["results"]["warnings"]
+    # Otsu calls half the noise crack; no part of it is long and thin enough to stay
+    assert summary["results"]["n_regions"] == 0
+    assert summary["results"]["fragments_removed"] > 100
 
 
 def test_a_rejected_weibull_law_is_a_warning(tmp_path):

@@ -107,11 +107,12 @@ def scaled_options(pixel, method, *, metres):
 
     if isinstance(method, Ridges):
         method = Ridges(
-            crack_width=tuple(size(w / PIXEL) for w in method.crack_width),
             background_scale=size(method.background_scale / PIXEL),
+            texture_window=size(method.texture_window / PIXEL),
         )
     return AnalysisOptions(
         pixel_size=pixel,
+        crack_width=tuple(size(w / PIXEL) for w in default.crack_width),
         threshold=method,
         ks_samples=99 if not metres else 0,
         **{name: size(default.pixels(name, power=power), power) for name, power in SIZES},

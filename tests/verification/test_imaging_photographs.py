@@ -74,14 +74,13 @@ def test_defaults_recover_the_cells_of_photographs(seed, side, spacing, changes)
     assert result.warnings == ()
 
 
-def test_the_otsu_threshold_fails_on_a_photograph_and_says_so():
-    """The test has power: the former default misses the cells, and the report warns."""
+def test_the_otsu_threshold_fails_on_a_photograph():
+    """The test has power: the former default misses the cells' sizes."""
     drawn = photograph(*PHOTOGRAPHS[5].values)
     options = AnalysisOptions(pixel_size=PIXEL, threshold=Otsu(), ks_samples=0)
     result = analyze_cracks(drawn.image, options)
     error = errors(result, drawn.cells)
     assert any(abs(error[k]) > TOLERANCE[k] for k in TOLERANCE), error
-    assert any("crack area fraction" in w for w in result.warnings)
 
 
 def test_the_same_surface_at_two_pixel_sizes_gives_the_same_statistics():

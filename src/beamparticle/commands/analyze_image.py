@@ -40,6 +40,7 @@ _PRINTED = (
     "dangling_end_density_per_m2",
     "boundary_share",
     "gaps_bridged",
+    "trustworthy",
 )
 
 
@@ -52,7 +53,8 @@ def _option_name(key: str | None) -> str | None:
     options = {
         "pixel_size", "crop", "confidence", "ks_samples", "sauvola_window", "sauvola_k",
         "min_contrast", "bootstrap_samples", "seed", "bridge_angle", "crack_width",
-        "background_scale", "low_contrast", "high_contrast", *dict(SIZES),
+        "background_scale", "low_contrast", "high_contrast", "texture_window", "face",
+        *dict(SIZES),
     }  # fmt: skip
     return f"--{key.replace('_', '-')}" if key in options else key
 
@@ -78,13 +80,22 @@ def _threshold(method: ThresholdMethod, given: dict):
     if method is ThresholdMethod.otsu:
         return Otsu(min_contrast=given["min_contrast"])
     ridges = {key: given[key] for key in ("low_contrast", "high_contrast") if given[key]}
-    if given["crack_width"] is not None:
-        ridges["crack_width"] = tuple(
-            parse_size(w, key="crack_width") for w in given["crack_width"]
-        )
-    if given["background_scale"] is not None:
-        ridges["background_scale"] = parse_size(given["background_scale"], key="background_scale")
-    return Ridges(**ridges)
+    for key in ("background_scale", "texture_window"):
+        if given[key] is not None:
+            ridges[key] = parse_size(given[key], key=key)
+    return Ridges(above_texture=given["above_texture"], **ridges)
+
+
+def _face(text: str):
+    """Return the face strategy named by `text`: auto, whole, or a mask image's path."""
+    from beamparticle.imaging.face import AutoFace, FaceMask, WholeImage
+    from beamparticle.imaging.io import read_image
+
+    if text == "auto":
+        return AutoFace()
+    if text == "whole":
+        return WholeImage()
+    return FaceMask(read_image(text) > 0.5, source=str(Path(text).absolute()))
 
 
 def _ridges_help(what: str, name: str) -> str:
@@ -93,6 +104,13 @@ def _ridges_help(what: str, name: str) -> str:
     default = Ridges.__dataclass_fields__[name].default
     text = " ".join(f"{v:g}" for v in default) if isinstance(default, tuple) else f"{default:g}"
     return f"ridges: {what} (default {text})"
+
+
+def _crack_width_help() -> str:
+    from beamparticle.imaging.segmentation import DEFAULT_CRACK_WIDTH
+
+    narrow, wide = DEFAULT_CRACK_WIDTH
+    return f"narrowest and widest crack width, m or px (default {narrow:g} {wide:g})"
 
 
 def analyze_image(
@@ -118,11 +136,16 @@ def analyze_image(
     ] = ThresholdMethod.ridges,
     crack_width: Annotated[
         tuple[str, str] | None,
-        typer.Option(
-            "--crack-width",
-            help=_ridges_help("narrowest and widest crack width, m or px", "crack_width"),
-        ),
+        typer.Option("--crack-width", help=_crack_width_help()),
     ] = None,
+    face: Annotated[
+        str,
+        typer.Option(
+            "--face",
+            help="the specimen's face: auto (told from a much darker or lighter "
+            "background), whole (the whole image), or a mask image (white on the face)",
+        ),
+    ] = "auto",
     background_scale: Annotated[
         str | None,
         typer.Option(
@@ -142,6 +165,22 @@ def analyze_image(
         typer.Option(
             "--high-contrast",
             help=_ridges_help("relative depth of a line starting a crack", "high_contrast"),
+        ),
+    ] = None,
+    above_texture: Annotated[
+        bool,
+        typer.Option(
+            "--above-texture/--not-above-texture",
+            help="ridges: raise the thresholds above the surface's texture",
+        ),
+    ] = True,
+    texture_window: Annotated[
+        str | None,
+        typer.Option(
+            "--texture-window",
+            help=_ridges_help(
+                "side of the blocks measuring the texture, m or px", "texture_window"
+            ),
         ),
     ] = None,
     sauvola_window: Annotated[
@@ -177,6 +216,13 @@ def analyze_image(
         str | None,
         typer.Option(
             "--closing-radius", help=_size_help("closing_radius", "gap-closing disk radius")
+        ),
+    ] = None,
+    min_crack_length: Annotated[
+        str | None,
+        typer.Option(
+            "--min-crack-length",
+            help=_size_help("min_crack_length", "shortest crack kept before bridging (0: all)"),
         ),
     ] = None,
     spur_length: Annotated[
@@ -241,6 +287,7 @@ def analyze_image(
         "hole_area": hole_area,
         "void_diameter": void_diameter,
         "closing_radius": closing_radius,
+        "min_crack_length": min_crack_length,
         "spur_length": spur_length,
         "bridge_length": bridge_length,
         "min_region_area": min_region_area,
@@ -251,8 +298,9 @@ def analyze_image(
         method = _threshold(
             threshold,
             {
-                "crack_width": crack_width,
                 "background_scale": background_scale,
+                "above_texture": above_texture,
+                "texture_window": texture_window,
                 "low_contrast": low_contrast,
                 "high_contrast": high_contrast,
                 "sauvola_window": sauvola_window,
@@ -260,9 +308,14 @@ def analyze_image(
                 "min_contrast": min_contrast,
             },
         )
+        widths = {}
+        if crack_width is not None:
+            widths["crack_width"] = tuple(parse_size(w, key="crack_width") for w in crack_width)
         options = AnalysisOptions(
             pixel_size=DEFAULT_PIXEL_SIZE if pixel_size is None else pixel_size,
+            **widths,
             threshold=method,
+            face=_face(face),
             invert=invert,
             crop=crop,
             **{name: parse_size(text, key=name) for name, text in sizes.items() if text},
@@ -313,5 +366,5 @@ def analyze_image(
     for name in _PRINTED:
         value = results[name]
         if value is not None:
-            text = f"{value:.6g}" if isinstance(value, float) else str(value)
+            text = f"{value:.6g}" if type(value) is float else str(value)
             typer.echo(f"  {name} = {text}")

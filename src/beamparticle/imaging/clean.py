@@ -1,4 +1,4 @@
-"""Cleaning a crack mask: specks, holes, air voids, gaps, and the one-pixel skeleton.
+"""Cleaning a crack mask: specks, holes, voids, short fragments, gaps, and the skeleton.
 
 Connectivity follows the usual digital-topology pairing: cracks are 8-connected
 (a diagonal line of pixels is one crack), the surface between them 4-connected, so
@@ -13,9 +13,24 @@ removed (:func:`remove_voids`); a void touching a crack
 stays in the mask, and its *core* (the part thicker than any crack, compact) marks
 where the skeleton's stubs are pruned (:func:`void_cores`), so that a crack passing
 through a void keeps its path.
+
+What the ridge filter finds is told from cracks by shape, before any gap is bridged:
+
+- a hole of the line mask that is no wider than the widest crack, or mostly dark, is
+  the inside of a wide crack whose two edges the filter found, or of a void it
+  outlined: filled (:func:`fill_enclosed`), so that a wide crack thins to one line;
+- a part of the line mask thicker than twice the widest crack is no crack: a void, an
+  inclusion's filled outline, a flooded patch (:func:`thick_parts`);
+- a connected part of the rest that spans less than a crack's least length is a
+  texture fragment, an outline or a speck (:func:`remove_short`): texture gives short
+  fragments, cracks long connected paths. Thick parts stay only where a crack runs
+  into them.
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -31,6 +46,15 @@ __all__ = [
     "void_cores",
     "close_gaps",
     "skeleton",
+    "fill_enclosed",
+    "thick_parts",
+    "disk_footprint",
+    "erode",
+    "dilate",
+    "label_maximum",
+    "widest_inside",
+    "remove_short",
+    "Fragments",
 ]
 
 #: least fill (area over that of the ellipse of the same second moments) of a void: a
@@ -137,19 +161,47 @@ def void_cores(
     never a line through them.
     """
     from skimage.measure import label
-    from skimage.morphology import dilation, disk, erosion
 
     if max_area < 1 or not lines.any():
         return np.zeros(cracks.shape, dtype=bool)
     half_width = np.count_nonzero(cracks) / (2 * np.count_nonzero(lines))
     radius = max(1, round(1.5 * half_width))
-    cores = label(erosion(cracks, disk(radius, decomposition="sequence")), connectivity=2)
+    cores = label(erode(cracks, radius), connectivity=2)
     # the core of the largest void is that disk less the erosion's radius
     largest_core = np.pi * max(np.sqrt(max_area / np.pi) - radius, 0.0) ** 2
     compact = np.zeros(int(cores.max()) + 1, dtype=bool)
     compact[_compact(cores, max_area=largest_core)] = True
-    grown = dilation(compact[cores], disk(radius + 1, decomposition="sequence"))
-    return grown & within
+    if not compact.any():
+        return np.zeros(cracks.shape, dtype=bool)
+    return dilate(compact[cores], radius + 1) & within
+
+
+def disk_footprint(radius: float) -> np.ndarray:
+    """Return the pixels ``x² + y² <= radius²`` around a centre (`radius` in px, any real)."""
+    reach = math.floor(radius)
+    y, x = np.ogrid[-reach : reach + 1, -reach : reach + 1]
+    return x * x + y * y <= radius * radius
+
+
+def erode(mask: np.ndarray, radius: float) -> np.ndarray:
+    """Return the erosion of `mask` by the disk of `radius` px (:func:`disk_footprint`).
+
+    Beyond the image is taken as mask: a crack at the border is not eroded from it.
+    ``scipy.ndimage.binary_erosion`` with the disk, ten times faster on a sparse mask
+    of 20 Mpx than the Euclidean distance transform.
+    """
+    from scipy import ndimage
+
+    return ndimage.binary_erosion(mask, structure=disk_footprint(radius), border_value=1)
+
+
+def dilate(mask: np.ndarray, radius: float) -> np.ndarray:
+    """Return the dilation of `mask` by the disk of `radius` px (see :func:`erode`)."""
+    from scipy import ndimage
+
+    if not mask.any():
+        return mask.copy()
+    return ndimage.binary_dilation(mask, structure=disk_footprint(radius))
 
 
 def close_gaps(cracks: np.ndarray, *, radius: int) -> np.ndarray:
@@ -186,3 +238,154 @@ def skeleton(cracks: np.ndarray) -> np.ndarray:
     from skimage.morphology import skeletonize
 
     return skeletonize(cracks)
+
+
+def fill_enclosed(
+    lines: np.ndarray, *, dark: np.ndarray, max_area: float, max_width: float
+) -> np.ndarray:
+    """Return `lines` with the holes that belong to a crack or a void filled.
+
+    A hole (a 4-connected part of the surface enclosed by the 8-connected line mask)
+    is filled if it has at most `max_area` px, if it is no wider than `max_width` px
+    (twice its largest distance to the mask, less a pixel: the inside of a crack wider
+    than the filter's scales, between the two edges it found), or if most of its
+    pixels are `dark` (the inside of a void, or of a wide crack). A cell between
+    cracks is wider and not dark.
+    """
+    from scipy import ndimage
+
+    holes = ndimage.binary_fill_holes(lines) & ~lines
+    labels, count = ndimage.label(holes)
+    if count == 0:
+        return lines.copy()
+    which = labels[holes]
+    area = np.bincount(which, minlength=count + 1)
+    darkness = np.bincount(which, weights=dark[holes], minlength=count + 1) / np.maximum(area, 1)
+    fill = (area <= max_area) | (darkness > 0.5)
+    fill[0] = False
+    undecided = ~fill
+    undecided[0] = False
+    if undecided.any():
+        fill |= undecided & (2 * widest_inside(undecided[labels], labels, count) - 1 <= max_width)
+    return lines | fill[labels]
+
+
+def widest_inside(parts: np.ndarray, labels: np.ndarray, count: int) -> np.ndarray:
+    """Return, for each label 0..`count`, the largest distance (px) from its pixels to its edge.
+
+    `parts` is the mask of the labelled pixels to measure (labels elsewhere get 0); the
+    distance is to the nearest pixel off `parts` (its Euclidean distance transform),
+    computed on the bounding box of `parts` and a pixel around it only: the edge of
+    each part lies there.
+    """
+    from scipy import ndimage
+
+    rows, cols = np.nonzero(parts)
+    box = (
+        slice(max(rows.min() - 1, 0), rows.max() + 2),
+        slice(max(cols.min() - 1, 0), cols.max() + 2),
+    )
+    inside = parts[box]
+    distance = ndimage.distance_transform_edt(inside)[inside]
+    return label_maximum(distance, labels[box][inside], count)
+
+
+def label_maximum(values: np.ndarray, labels: np.ndarray, count: int) -> np.ndarray:
+    """Return the largest of `values` for each label 0..`count` of `labels` (0 where none).
+
+    `values` and `labels` are flat arrays of the same length (the pixels of the
+    labelled parts): one sort-free pass, faster than ``scipy.ndimage.maximum`` over
+    thousands of labels.
+    """
+    largest = np.zeros(count + 1)
+    np.maximum.at(largest, labels, values)
+    return largest
+
+
+def thick_parts(lines: np.ndarray, *, width: float) -> np.ndarray:
+    """Return the parts of `lines` thicker than `width` px: the opening by a disk of that diameter.
+
+    A crack's line mask is at most about as wide as the widest crack; what a disk of
+    twice that width (diameter `width`) fits in is a void, a filled outline or a
+    flooded patch. Thickness is a coarse measure: the opening is done on the mask
+    reduced by blocks of an eighth of `width` (a block is in the mask if most of its
+    pixels are), and the result brought back to the mask's pixels.
+    """
+    block = max(1, int(width // 8))
+    radius = width / 2 / block
+    reduced = _block_majority(lines, block)
+    if 2 * math.ceil(radius) + 1 > min(reduced.shape):
+        return np.zeros(lines.shape, dtype=bool)
+    opened = dilate(erode(reduced, radius), radius)
+    full = np.repeat(np.repeat(opened, block, axis=0), block, axis=1)
+    return full[: lines.shape[0], : lines.shape[1]] & lines
+
+
+def _block_majority(mask: np.ndarray, block: int) -> np.ndarray:
+    """Return `mask` reduced by `block` x `block` blocks: True where most pixels are."""
+    if block == 1:
+        return mask
+    rows, cols = mask.shape
+    padded = np.pad(mask, ((0, -rows % block), (0, -cols % block)))
+    blocks = padded.reshape(padded.shape[0] // block, block, padded.shape[1] // block, block)
+    return blocks.sum(axis=(1, 3), dtype=np.int32) * 2 > block * block
+
+
+@dataclass(frozen=True)
+class Fragments:
+    """What :func:`remove_short` kept of a line mask, and what it dropped.
+
+    Attributes
+    ----------
+    lines : ndarray
+        the line mask kept: the long parts and the thick parts they run into.
+    thick : ndarray
+        the thick parts kept (voids on a crack's path), within `lines`.
+    removed_extent : ndarray
+        ``(n,)`` extents (bounding-box diagonals, px) of the parts removed as too short
+        (texture fragments, outlines, specks): the scale of the texture as the filter
+        saw it.
+    """
+
+    lines: np.ndarray
+    thick: np.ndarray
+    removed_extent: np.ndarray
+
+    @property
+    def n_removed(self) -> int:
+        """Number of parts removed as too short."""
+        return int(self.removed_extent.size)
+
+
+def remove_short(lines: np.ndarray, *, thick: np.ndarray, min_length: float) -> Fragments:
+    """Return the parts of `lines` that span at least `min_length` px, and their voids.
+
+    The 8-connected parts of `lines` outside the `thick` parts are measured by the
+    diagonal of their bounding box (a crack's extent, whatever its wiggles; a ring or
+    a curled fragment spans little); those shorter than `min_length` are removed. The
+    thick parts are kept where they touch a part kept (a crack through a void), so
+    that the skeleton keeps the crack's path.
+    """
+    from scipy import ndimage
+
+    eight = np.ones((3, 3), dtype=bool)
+    thin = lines & ~thick
+    labels, count = ndimage.label(thin, structure=eight)
+    sides = np.array(
+        [
+            (box[0].stop - box[0].start, box[1].stop - box[1].start)
+            for box in ndimage.find_objects(labels)
+        ]
+        or np.zeros((0, 2)),
+        dtype=float,
+    ).reshape(-1, 2)
+    extent = np.hypot(sides[:, 0], sides[:, 1])
+    long = np.zeros(count + 1, dtype=bool)
+    long[1:] = extent >= min_length
+    kept = long[labels]
+    blobs, n_blobs = ndimage.label(thick, structure=eight)
+    touched = np.zeros(n_blobs + 1, dtype=bool)
+    touched[blobs[ndimage.binary_dilation(kept, structure=eight)]] = True
+    touched[0] = False
+    voids = touched[blobs]
+    return Fragments(lines=kept | voids, thick=voids, removed_extent=extent[~long[1:]])

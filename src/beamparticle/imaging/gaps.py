@@ -207,7 +207,11 @@ def trace_branches(skeleton: np.ndarray, *, steps: int, branches=None) -> Branch
 
 
 def prune_spurs(
-    skeleton: np.ndarray, *, length: float, voids: np.ndarray | None = None
+    skeleton: np.ndarray,
+    *,
+    length: float,
+    voids: np.ndarray | None = None,
+    width: np.ndarray | None = None,
 ) -> np.ndarray:
     """Return `skeleton` without its spurs, its stubs in `voids` and its small pieces.
 
@@ -221,10 +225,17 @@ def prune_spurs(
     voids : numpy.ndarray, optional
         ``(rows, cols)`` boolean mask of attached voids: the part of a branch from an
         end inside a void, up to the void's edge, is removed as well.
+    width : numpy.ndarray, optional
+        ``(rows, cols)`` width (px) of the mask the skeleton thins, at each pixel: a
+        branch shorter than the width at its junction is a spur too (thinning leaves
+        one on each bump of a wide crack's mask; a crack branching off is longer than
+        the crack is wide).
     """
     steps = max(1, math.ceil(length))
     if voids is not None and voids.any():
         steps = max(steps, _largest_extent(voids))
+    if width is not None and skeleton.any():
+        steps = max(steps, math.ceil(float(width[skeleton].max())))
     pruned = skeleton.copy()
     # a stub through a chain of voids, or a spur on a spur, needs another pass
     for _ in range(_PRUNING_PASSES):
@@ -236,7 +247,11 @@ def prune_spurs(
             inside = voids[walk.path[..., 0], walk.path[..., 1]]
         # what crosses voids is no crack: a stub through voids is a spur
         outside = np.sum(walked & ~inside, axis=0)
-        spur = walk.at_junction & (outside < length)
+        shortest = length
+        if width is not None:
+            junction = walk.path[walk.length, np.arange(walk.length.size)]
+            shortest = np.maximum(length, width[junction[:, 0], junction[:, 1]])
+        spur = walk.at_junction & (outside < shortest)
         remove = spur[None, :] & (index < walk.length[None, :])
         remove |= np.logical_and.accumulate(inside, axis=0) & (index <= walk.length[None, :])
         # a stub that is all inside a void ends on a junction there: keep it
@@ -280,6 +295,7 @@ def bridge_gaps(
     angle: float,
     min_branch: float,
     direction_length: float,
+    edge: np.ndarray | None = None,
 ) -> tuple[np.ndarray, int, int]:
     """Return `skeleton` with its gaps bridged, the number of ends and of bridges drawn.
 
@@ -288,7 +304,8 @@ def bridge_gaps(
     `angle` degrees of the branch's direction (from its last `direction_length` px),
     not on its own branch. The image's frame counts as skeleton: a crack that stops
     short of the border goes on beyond it, and a crack across the image then cuts it
-    in two regions.
+    in two regions. So do the pixels of `edge` (the edge of the specimen's face, where
+    a crack runs out of it), if given.
     """
     from scipy.spatial import cKDTree
 
@@ -308,6 +325,8 @@ def bridge_gaps(
             ).reshape(-1, 2),
         ]
     )
+    if edge is not None:
+        frame = np.concatenate([frame, np.argwhere(edge & ~skeleton)])
     lines = np.argwhere(skeleton)
     pixels = np.concatenate([lines, frame])
     pairs = cKDTree(ends).sparse_distance_matrix(cKDTree(pixels), reach, output_type="ndarray")

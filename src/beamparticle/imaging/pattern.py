@@ -1,26 +1,15 @@
-"""Measures of a whole crack pattern: crack area, crack length and cell count per unit area,
-and how plausible the network found is.
+"""Measures of a whole crack pattern: crack area, crack length and cell count per unit area.
 
-A segmentation can go wrong without failing: a mottled background binarised as crack
-gives a dense tree of false cracks, noise gives scattered fragments, and both still
-enclose "regions" whose statistics look confident. :func:`network_quality` measures
-what a drying-crack network is, a mesh of lines closing cells, and warns when the
-measures say otherwise.
+How plausible the network found is, is :mod:`~beamparticle.imaging.quality`'s.
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 
 from beamparticle.imaging.regions import Regions
 
 __all__ = [
-    "MAX_CRACK_AREA_FRACTION",
-    "MIN_BOUNDARY_SHARE",
-    "NetworkQuality",
-    "network_quality",
     "KULPA_AXIAL",
     "KULPA_DIAGONAL",
     "crack_area_fraction",
@@ -58,7 +47,9 @@ def skeleton_length(skeleton: np.ndarray, *, pixel_size: float) -> float:
     return float(KULPA_AXIAL * axial + KULPA_DIAGONAL * diagonal) * pixel_size
 
 
-def region_density(regions: Regions, *, image_shape: tuple[int, int]) -> float:
+def region_density(
+    regions: Regions, *, image_shape: tuple[int, int], face_share: float = 1.0
+) -> float:
     """Return the number of regions per unit area (1/m²), corrected for the border.
 
     Large regions are more often cut by the image border and dropped; the
@@ -67,6 +58,9 @@ def region_density(regions: Regions, *, image_shape: tuple[int, int]) -> float:
     ``N_A = sum_i 1 / ((W - w_i) (H - h_i))``, with ``W x H`` the image and
     ``w_i x h_i`` the bounding box of region ``i`` (Lantuéjoul, J. Microscopy 119
     (1980) 11-18; Ohser and Mücklich, Statistical analysis of microstructures, 2000).
+    When the specimen's face covers only `face_share` of the image, the frames are
+    that much smaller: the estimate is divided by it (exact for a face that is the
+    image shrunk alike in both directions, an approximation otherwise).
     """
     if regions.count == 0:
         return 0.0
@@ -74,82 +68,4 @@ def region_density(regions: Regions, *, image_shape: tuple[int, int]) -> float:
     frame_width = cols * regions.pixel_size
     frame_height = rows * regions.pixel_size
     inside = (frame_width - regions.bbox_width) * (frame_height - regions.bbox_height)
-    return float(np.sum(1.0 / inside))
-
-
-#: crack area fractions above this are not a drying-crack pattern: the densest tested
-#: (cells of 1 mm, cracks 0.1 mm) covers about 20 % of the image at 50 µm per pixel;
-#: mottling binarised as crack covers 30-45 %
-MAX_CRACK_AREA_FRACTION = 0.25
-#: below this share of the skeleton between two regions, most crack lines close no cell
-MIN_BOUNDARY_SHARE = 0.5
-
-
-@dataclass(frozen=True)
-class NetworkQuality:
-    """Measures of the crack network found, and the warnings they raise.
-
-    Attributes
-    ----------
-    crack_area_fraction : float
-        crack pixels over all pixels.
-    dangling_end_density : float
-        skeleton ends (after spur pruning and gap bridging) per unit area (1/m²).
-    ends_per_junction : float
-        skeleton ends over junctions: 0 for a closed network of cells, above 1 for a
-        tree of fragments (inf with ends and no junction, 0 without either).
-    boundary_share : float
-        share of the skeleton between two distinct regions: the crack lines that
-        bound a cell or cross the image.
-    warnings : tuple of str
-        why the segmentation looks implausible, if it does.
-    """
-
-    crack_area_fraction: float
-    dangling_end_density: float
-    ends_per_junction: float
-    boundary_share: float
-    warnings: tuple[str, ...]
-
-
-def network_quality(
-    *,
-    crack_area_fraction: float,
-    ends: int,
-    junctions: int,
-    image_area: float,
-    boundary_share: float,
-    has_regions: bool,
-) -> NetworkQuality:
-    """Return the quality of a crack network from its measures (see :class:`NetworkQuality`).
-
-    Warnings (when the network encloses regions: an image without crack is no
-    segmentation failure): a crack area fraction above :data:`MAX_CRACK_AREA_FRACTION`,
-    more dangling ends than junctions, less than :data:`MIN_BOUNDARY_SHARE` of the
-    skeleton between two regions.
-    """
-    no_junction = float("inf") if ends else 0.0
-    ratio = ends / junctions if junctions else no_junction
-    warnings = []
-    if has_regions:
-        if crack_area_fraction > MAX_CRACK_AREA_FRACTION:
-            warnings.append(
-                f"crack area fraction {crack_area_fraction:.0%} above "
-                f"{MAX_CRACK_AREA_FRACTION:.0%}: texture or shading taken for cracks?"
-            )
-        if ratio > 1:
-            warnings.append(
-                f"{ends} dangling crack ends for {junctions} junctions: the lines found "
-                "are fragments, not a network of cells"
-            )
-        if boundary_share < MIN_BOUNDARY_SHARE:
-            warnings.append(
-                f"only {boundary_share:.0%} of the crack lines bound a region: most close no cell"
-            )
-    return NetworkQuality(
-        crack_area_fraction=crack_area_fraction,
-        dangling_end_density=ends / image_area,
-        ends_per_junction=ratio,
-        boundary_share=boundary_share,
-        warnings=tuple(warnings),
-    )
+    return float(np.sum(1.0 / inside)) / face_share

@@ -18,16 +18,14 @@ import numpy as np
 
 from beamparticle.errors import InputError
 from beamparticle.imaging import clean, gaps
-from beamparticle.imaging.binarize import Otsu, Ridges, Sauvola
+from beamparticle.imaging.binarize import Ridges, Threshold
+from beamparticle.imaging.face import AutoFace, FaceFinder, face_margin
 from beamparticle.imaging.io import as_grey, crop_image, crop_shape
-from beamparticle.imaging.pattern import (
-    NetworkQuality,
-    crack_area_fraction,
-    network_quality,
-    region_density,
-    skeleton_length,
-)
+from beamparticle.imaging.pattern import region_density, skeleton_length
+from beamparticle.imaging.quality import NetworkQuality, network_quality
 from beamparticle.imaging.regions import Regions, measure_regions
+from beamparticle.imaging.ridges import crack_scales
+from beamparticle.imaging.segmentation import DEFAULT_CRACK_WIDTH
 from beamparticle.imaging.statistics import (
     MIN_SAMPLE,
     Bootstrap,
@@ -89,9 +87,16 @@ class AnalysisOptions:
     pixel_size : float
         side of a pixel (m), within :data:`PIXEL_SIZE_RANGE`; 50 µm in the
         reference study.
-    threshold : Ridges, Otsu or Sauvola
+    crack_width : tuple of (float or Pixels)
+        ``(narrowest, widest)`` crack width (m or px): the ridge filter's scales span
+        them; a hole of the line mask no wider than the widest is filled, a part
+        thicker than twice it is a void, a region no wider than it is no cell.
+    threshold : Threshold
         binarisation strategy (:mod:`~beamparticle.imaging.binarize`); default
-        :class:`Ridges`.
+        :class:`~beamparticle.imaging.ridges.Ridges`.
+    face : FaceFinder
+        how the specimen's face is told from what lies beyond it
+        (:mod:`~beamparticle.imaging.face`); default :class:`AutoFace`.
     invert : bool
         cracks are light on a dark surface.
     crop : tuple of int or None
@@ -109,6 +114,10 @@ class AnalysisOptions:
         radius of the disk closing the gaps of cracks (m or px); gaps up to about
         twice the radius are bridged; 0 disables closing; None: the threshold's
         own (3 px for Otsu and Sauvola, none for Ridges).
+    min_crack_length : float or Pixels
+        connected parts of the line mask spanning less than this (bounding-box
+        diagonal, m or px) are texture fragments, outlines or specks, removed before
+        any gap is bridged; 0 keeps them.
     spur_length : float or Pixels
         skeleton branches from an end to a junction shorter than this are spurs
         and removed (m or px).
@@ -130,13 +139,16 @@ class AnalysisOptions:
     """
 
     pixel_size: float = DEFAULT_PIXEL_SIZE
-    threshold: Ridges | Otsu | Sauvola = field(default_factory=Ridges)
+    crack_width: tuple[Size, Size] = DEFAULT_CRACK_WIDTH
+    threshold: Threshold = field(default_factory=Ridges)
+    face: FaceFinder = field(default_factory=AutoFace)
     invert: bool = False
     crop: tuple[int, int, int, int] | None = None
     speck_area: Size = 5e-8
     hole_area: Size = 2.5e-7
     void_diameter: Size = 1e-3
     closing_radius: Size | None = None
+    min_crack_length: Size = 3e-3
     spur_length: Size = 3e-4
     bridge_length: Size = 1e-3
     bridge_angle: float = 30.0
@@ -172,7 +184,8 @@ class AnalysisOptions:
         # convert once so that a bad size fails before any work
         for name, power in SIZES:
             self.pixels(name, power=power)
-        self.threshold.describe(pixel_size=dx)
+        crack_scales(self.crack_width, dx)
+        self.threshold.describe(pixel_size=dx, crack_width=self.crack_width)
 
     def size(self, name: str) -> Size:
         """Return the option `name` as given, the closing radius resolved."""
@@ -183,6 +196,11 @@ class AnalysisOptions:
     def pixels(self, name: str, *, power: int = 1) -> float:
         """Return the option `name` in pixels (px, or px² if `power` is 2)."""
         return in_pixels(self.size(name), self.pixel_size, key=name, power=power)
+
+    @property
+    def widest_crack_px(self) -> float:
+        """The widest crack (px)."""
+        return in_pixels(self.crack_width[1], self.pixel_size, key="crack_width")
 
     @property
     def closing_radius_px(self) -> int:
@@ -208,7 +226,9 @@ class AnalysisOptions:
                 f"got {describe_size(self.size('closing_radius'))} = radius {radius} px",
                 key="closing_radius",
             )
-        self.threshold.check((rows, cols), pixel_size=self.pixel_size)
+        self.threshold.check(
+            (rows, cols), pixel_size=self.pixel_size, crack_width=self.crack_width
+        )
         return rows, cols
 
     def describe(self) -> dict:
@@ -224,7 +244,10 @@ class AnalysisOptions:
             sizes[f"{name}_given"] = describe_size(self.size(name), power=power)
         return {
             "pixel_size_m": dx,
-            "threshold": self.threshold.describe(pixel_size=dx),
+            "crack_width_m": [in_pixels(w, dx, key="crack_width") * dx for w in self.crack_width],
+            "crack_width_given": [describe_size(w) for w in self.crack_width],
+            "threshold": self.threshold.describe(pixel_size=dx, crack_width=self.crack_width),
+            "face": self.face.describe(),
             "invert": self.invert,
             "crop": list(self.crop) if self.crop is not None else None,
             **sizes,
@@ -261,11 +284,14 @@ class CrackAnalysis:
         all of one size.
     distribution : EmpiricalDistribution or None
         empirical distribution of the equivalent radii, or None without regions.
+    outside : ndarray
+        the pixels that are not the specimen's face (none if the whole image is).
     crack_area_fraction, crack_length_density, region_density : float
-        crack pixels / pixels; skeleton length per unit area (m/m²); regions per unit
-        area (1/m², border-corrected).
+        crack pixels / face pixels; skeleton length per unit face area (m/m²);
+        regions per unit area (1/m², border-corrected).
     quality : NetworkQuality
-        measures of the network's plausibility and their warnings.
+        measures of the network's plausibility, its issues and whether it is
+        trustworthy.
     n_bridges : int
         gaps bridged along the cracks.
     options : AnalysisOptions
@@ -283,6 +309,7 @@ class CrackAnalysis:
     cracks: np.ndarray
     closed: np.ndarray
     skeleton: np.ndarray
+    outside: np.ndarray
     regions: Regions
     weibull: WeibullFit | None
     distribution: EmpiricalDistribution | None
@@ -300,6 +327,11 @@ class CrackAnalysis:
     def image_area(self) -> float:
         """Area of the analysed image (m²)."""
         return self.grey.size * self.options.pixel_size**2
+
+    @property
+    def face_area(self) -> float:
+        """Area of the specimen's face in the analysed image (m²)."""
+        return np.count_nonzero(~self.outside) * self.options.pixel_size**2
 
     def results(self) -> dict:
         """Return the key numbers (SI units), as under ``results`` in ``summary.json``."""
@@ -324,6 +356,14 @@ class CrackAnalysis:
             "dangling_end_density_per_m2": self.quality.dangling_end_density,
             "dangling_ends_per_junction": _finite_or_none(self.quality.ends_per_junction),
             "boundary_share": self.quality.boundary_share,
+            "line_fraction": self.quality.line_fraction,
+            "mean_segment_length_m": self.quality.mean_segment_length,
+            "near_minimum_share": self.quality.near_minimum_share,
+            "fragments_removed": self.quality.fragments_removed,
+            "texture_scale_m": self.quality.texture_scale,
+            "face_fraction": self.face_area / self.image_area,
+            "trustworthy": self.quality.trustworthy,
+            "quality_issues": [issue.code for issue in self.quality.issues],
             "gaps_bridged": self.n_bridges,
             "image_pixels": [cols, rows],
             "image_size_m": [cols * self.options.pixel_size, rows * self.options.pixel_size],
@@ -444,11 +484,37 @@ def analyze_cracks(
         logger.info("%s: %.3f s", stage, timings[stage])
         task.advance(stage=stage)
 
-    lines, cracks = method.segment(surface, pixel_size=dx)
+    outside = options.face.outside(
+        surface, pixel_size=dx, crack_width=options.crack_width, crop=options.crop
+    )
+    if outside.all():
+        raise InputError(
+            "expected a face (the cracked surface) in the image, found none", key="face"
+        )
+    if outside.any():
+        # no edge for the filters: what is beyond the face takes the face's grey level
+        surface = np.where(outside, np.median(surface[~outside]), surface)
+    segmentation = method.segment(surface, pixel_size=dx, crack_width=options.crack_width)
+    widest = options.widest_crack_px
+    # where a filter sees the face's edge: no crack line, and a region there is cut
+    margin = face_margin(outside, reach=_filter_reach(options))
+    lines = segmentation.lines & ~margin
     done("binarize")
     lines = clean.remove_specks(lines, max_area=options.pixels("speck_area", power=2))
-    lines = clean.fill_small_holes(lines, max_area=options.pixels("hole_area", power=2))
-    cracks = cracks & lines
+    filled = clean.fill_enclosed(
+        lines,
+        dark=segmentation.dark,
+        max_area=options.pixels("hole_area", power=2),
+        max_width=widest,
+    )
+    cracks = filled & (segmentation.cracks | (filled & ~lines & segmentation.dark))
+    fragments = clean.remove_short(
+        filled,
+        thick=clean.thick_parts(filled, width=2 * widest),
+        min_length=options.pixels("min_crack_length"),
+    )
+    lines = fragments.lines
+    cracks &= lines & ~fragments.thick
     lines = clean.remove_voids(lines, cracks, max_area=options.void_area_px)
     cracks &= lines
     done("clean")
@@ -456,7 +522,10 @@ def analyze_cracks(
     done("close")
     skeleton = gaps.thin_junctions(clean.skeleton(closed))
     voids = clean.void_cores(cracks, skeleton, within=closed, max_area=options.void_area_px)
-    skeleton = gaps.prune_spurs(skeleton, length=options.pixels("spur_length"), voids=voids)
+    voids |= fragments.thick & closed
+    skeleton = gaps.prune_spurs(
+        skeleton, length=options.pixels("spur_length"), voids=voids, width=_mask_width(closed)
+    )
     done("skeleton")
     skeleton, _, n_bridges = gaps.bridge_gaps(
         skeleton,
@@ -464,28 +533,45 @@ def analyze_cracks(
         angle=options.bridge_angle,
         min_branch=options.pixels("spur_length"),
         direction_length=options.pixels("bridge_length") / 2,
+        edge=_edge(margin),
     )
-    skeleton = gaps.thin_junctions(skeleton)
+    skeleton = gaps.thin_junctions(skeleton) & ~margin
     done("bridge")
     regions = measure_regions(
-        skeleton, pixel_size=dx, min_area=options.pixels("min_region_area", power=2)
+        skeleton,
+        pixel_size=dx,
+        min_area=options.pixels("min_region_area", power=2),
+        min_width=widest,
+        outside=margin if outside.any() else None,
     )
     cracks = _on_lines(cracks, closed, skeleton)
     done("regions")
     branches = gaps.neighbour_count(skeleton)
-    # the cracks that reach the border go on beyond it: their ends are not dangling
+    # the cracks that reach the border or the face's edge go on beyond it: their ends
+    # are not dangling
     branches[[0, -1], :] = 0
     branches[:, [0, -1]] = 0
+    if outside.any():
+        from scipy import ndimage
+
+        branches[ndimage.binary_dilation(margin, iterations=2)] = 0
+    face_pixels = int(np.count_nonzero(~outside))
+    face_area = face_pixels * dx**2
+    length = skeleton_length(skeleton, pixel_size=dx)
     quality = network_quality(
-        crack_area_fraction=crack_area_fraction(cracks),
+        crack_area_fraction=np.count_nonzero(cracks) / face_pixels,
+        line_fraction=np.count_nonzero(closed) / face_pixels,
         ends=int(np.count_nonzero(branches == 1)),
         junctions=int(np.count_nonzero(branches >= 3)),
-        image_area=grey.size * dx**2,
+        face_area=face_area,
         boundary_share=regions.boundary_share,
-        has_regions=regions.count > 0,
+        skeleton_length=length,
+        radii=regions.equivalent_radius,
+        min_radius=math.sqrt(options.pixels("min_region_area", power=2) / math.pi) * dx,
+        fragment_extents=fragments.removed_extent * dx,
     )
-    length_density = skeleton_length(skeleton, pixel_size=dx) / (grey.size * dx**2)
-    density = region_density(regions, image_shape=grey.shape)
+    length_density = length / face_area
+    density = region_density(regions, image_shape=grey.shape, face_share=face_pixels / grey.size)
     done("measures")
     weibull, distribution, message = _statistics(regions, cracks, options, rng)
     done("statistics")
@@ -501,6 +587,7 @@ def analyze_cracks(
         cracks=cracks,
         closed=closed,
         skeleton=skeleton,
+        outside=outside,
         regions=regions,
         weibull=weibull,
         distribution=distribution,
@@ -514,6 +601,32 @@ def analyze_cracks(
         warnings=tuple(warnings),
         timings=timings,
     )
+
+
+def _filter_reach(options: AnalysisOptions) -> float:
+    """How far (px) the segmentation's filters see: three times their largest scale."""
+    scales = crack_scales(options.crack_width, options.pixel_size)
+    return 3 * max(scales) + 2
+
+
+def _mask_width(mask: np.ndarray) -> np.ndarray:
+    """Return the width (px) of `mask` at each pixel: twice its distance to the surface.
+
+    The chamfer distance (3-4 weights, within 8 % of the Euclidean) is enough to tell a
+    bump's spur from a crack branching off, at a third of the cost.
+    """
+    from scipy import ndimage
+
+    return (2 * ndimage.distance_transform_cdt(mask, metric="chessboard")).astype(np.float32)
+
+
+def _edge(margin: np.ndarray) -> np.ndarray | None:
+    """Return the pixels of `margin` next to the face (None without a margin)."""
+    if not margin.any():
+        return None
+    from scipy import ndimage
+
+    return margin & ~ndimage.binary_erosion(margin, border_value=1)
 
 
 def _on_lines(cracks: np.ndarray, closed: np.ndarray, skeleton: np.ndarray) -> np.ndarray:

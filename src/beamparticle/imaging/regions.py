@@ -28,8 +28,9 @@ class Regions:
     bbox_width, bbox_height : ndarray
         ``(n,)`` sides of each region's bounding box (m).
     n_border, n_small : int
-        numbers of regions dropped because the image border cuts them, and because
-        they are smaller than the minimum area.
+        numbers of regions dropped because the image border (or the face's edge) cuts
+        them, and because they are smaller than the minimum area or narrower than the
+        minimum width.
     pixel_size : float
         side of a pixel (m).
     boundary_share : float
@@ -110,11 +111,21 @@ def _surface_labels_with_cracks(skeleton: np.ndarray):
     return inner, grown, shares, int(np.count_nonzero(count >= 2))
 
 
-def measure_regions(skeleton: np.ndarray, *, pixel_size: float, min_area: float) -> Regions:
+def measure_regions(
+    skeleton: np.ndarray,
+    *,
+    pixel_size: float,
+    min_area: float,
+    min_width: float = 0.0,
+    outside: np.ndarray | None = None,
+) -> Regions:
     """Return the regions enclosed by the one-pixel crack `skeleton`, measured in SI units.
 
-    Regions touching the image border (cut by it: their size is unknown) and regions
-    of fewer than `min_area` pixels are dropped.
+    Regions touching the image border or the pixels `outside` the specimen's face (cut
+    by them: their size is unknown) are dropped, and so are regions of fewer than
+    `min_area` pixels or no wider than `min_width` px (twice their largest distance to
+    the skeleton, less a pixel: a loop the skeleton makes around a kink or a pore of
+    a crack, no cell).
 
     Parameters
     ----------
@@ -124,6 +135,10 @@ def measure_regions(skeleton: np.ndarray, *, pixel_size: float, min_area: float)
         side of a pixel (m).
     min_area : float
         smallest region kept (px², crack pixels included).
+    min_width : float, optional
+        regions at most this wide (px) are dropped with the small ones.
+    outside : ndarray, optional
+        ``(rows, cols)`` boolean mask of the pixels that are not the face.
     """
     from skimage.measure import regionprops_table
 
@@ -132,10 +147,20 @@ def measure_regions(skeleton: np.ndarray, *, pixel_size: float, min_area: float)
     border = np.unique(np.concatenate([inner[0], inner[-1], inner[:, 0], inner[:, -1]]))
     on_border = np.zeros(n_labels + 1, dtype=bool)
     on_border[border] = True
+    if outside is not None:
+        on_border[inner[outside]] = True
     on_border[0] = False
     pixel_area = np.bincount(inner.ravel(), minlength=n_labels + 1) + shares
     pixel_area[0] = 0.0
     small = (pixel_area < min_area) & ~on_border
+    candidate = ~on_border & ~small
+    candidate[0] = False
+    if min_width > 0 and candidate.any():
+        from beamparticle.imaging.clean import widest_inside
+
+        # a region's edge is the skeleton around it: its distance to the skeleton
+        width = 2 * widest_inside(candidate[inner], inner, n_labels) - 1
+        small |= candidate & (width <= min_width)
     keep = ~on_border & ~small
     keep[0] = False
     kept = np.flatnonzero(keep)

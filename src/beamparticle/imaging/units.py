@@ -85,6 +85,7 @@ SIZES = (
     ("hole_area", 2),
     ("void_diameter", 1),
     ("closing_radius", 1),
+    ("min_crack_length", 1),
     ("spur_length", 1),
     ("bridge_length", 1),
     ("min_region_area", 2),

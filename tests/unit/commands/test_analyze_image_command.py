@@ -118,7 +118,8 @@ def test_ridge_options_and_the_quality_report(image_file, tmp_path):
     out = tmp_path / "run"
     options = (
         "--crack-width 1px 4e-4 --background-scale 20px --low-contrast 0.05 "
-        "--void-diameter 0 --spur-length 2px --bridge-length 5e-4 --bridge-angle 20"
+        "--void-diameter 0 --spur-length 2px --bridge-length 5e-4 --bridge-angle 20 "
+        "--min-crack-length 2e-3 --texture-window 30px --face whole"
     )
     result = invoke(
         image_file, "--pixel-size", "1e-4", "--out", out, *options.split(), "--ks-samples", "0"
@@ -127,14 +128,20 @@ def test_ridge_options_and_the_quality_report(image_file, tmp_path):
     options = json.loads((out / "summary.json").read_text())["options"]
     threshold = options["threshold"]
     assert threshold["method"] == "ridges" and threshold["low_contrast"] == 0.05
-    assert threshold["crack_width_m"] == pytest.approx([1e-4, 4e-4])
+    assert options["crack_width_m"] == pytest.approx([1e-4, 4e-4])
+    assert options["crack_width_given"] == ["1px", "0.0004 m"]
     assert threshold["background_scale_m"] == pytest.approx(2e-3)
+    assert threshold["texture_window_m"] == pytest.approx(3e-3) and threshold["above_texture"]
+    assert options["min_crack_length_px"] == pytest.approx(20)
+    assert options["face"] == {"method": "whole"}
     assert options["void_diameter_px"] == 0 and options["spur_length_px"] == 2
     assert options["bridge_length_px"] == pytest.approx(5) and options["bridge_angle_deg"] == 20
     results = json.loads((out / "summary.json").read_text())["results"]
     for key in ("crack_area_fraction", "dangling_end_density_per_m2", "boundary_share"):
         assert f"{key} = " in result.stdout and results[key] is not None
     assert results["warnings"] == [] and "warning" not in result.stderr
+    assert results["trustworthy"] is True and results["quality_issues"] == []
+    assert "trustworthy = True" in result.stdout
 
 
 def test_size_helps_give_the_defaults():

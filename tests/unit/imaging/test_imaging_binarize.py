@@ -6,13 +6,18 @@ from skimage.filters import threshold_sauvola
 
 from beamparticle.errors import InputError
 from beamparticle.imaging import Otsu, Pixels, Ridges, Sauvola
-from beamparticle.imaging.binarize import (
+from beamparticle.imaging.binarize import crack_mask
+from beamparticle.imaging.ridges import (
     LINE_RESPONSE,
     MIN_SCALE_PX,
     NOISE_RESPONSE,
-    crack_mask,
+    TEXTURE_RATIO,
+    crack_scales,
     noise_level,
+    ridge_strength,
 )
+
+THIN = (5e-5, 2e-4)  # the crack widths of the tests written for thin cracks (m)
 
 
 def two_levels(rng, *, noise=0.02):
@@ -111,21 +116,18 @@ def gaussian_line(sigma, *, depth=0.5, shape=(40, 200)):
 @pytest.mark.parametrize("sigma", [0.75, 1.0, 1.4])
 def test_ridge_strength_of_a_line_is_its_depth_times_the_line_response(sigma):
     """Lines whose best scale (σ √2) is within the default range: within 98 % of theory."""
-    method = Ridges()
-    strength = method.strength(
-        gaussian_line(sigma), pixel_size=50e-6, background=np.ones((40, 200), np.float32)
-    )
+    strength = ridge_strength(gaussian_line(sigma), crack_scales(THIN, 50e-6))
     response = strength[20, 100] / 0.5
     assert 0.98 * LINE_RESPONSE < response < 1.01 * LINE_RESPONSE
     assert strength[20, 100] == strength[20].max()  # the line's middle
 
 
-@pytest.mark.parametrize("crack_width", [(5e-5, 2e-4), (2e-4, 3e-4)])
+@pytest.mark.parametrize("crack_width", [(5e-5, 2e-4), (2e-4, 3e-4), (5e-5, 5e-4)])
 def test_noise_response_is_the_measured_percentile(crack_width):
-    method = Ridges(crack_width=crack_width)
+    scales = crack_scales(crack_width, 50e-6)
     noise = np.random.default_rng(3).standard_normal((1000, 1000)).astype(np.float32)
-    strength = method.strength(noise, pixel_size=50e-6, background=np.ones_like(noise))
-    expected = NOISE_RESPONSE / min(method.scales(50e-6))
+    strength = ridge_strength(noise, scales)
+    expected = NOISE_RESPONSE / min(scales)
     assert np.quantile(strength, 0.999) == pytest.approx(expected, rel=0.03)
 
 
@@ -138,12 +140,12 @@ def test_noise_level_is_found_under_cracks_and_shading(rng):
 
 
 def test_scales_follow_the_pixel_size_in_steps_of_at_most_root_two():
-    assert Ridges().scales(50e-6) == pytest.approx((1.2335, 1.7024), rel=1e-3)
-    wide = Ridges(crack_width=(5e-5, 1e-3)).scales(50e-6)
+    assert crack_scales(THIN, 50e-6) == pytest.approx((1.2335, 1.7024), rel=1e-3)
+    wide = crack_scales((5e-5, 1e-3), 50e-6)
     assert wide[0] > MIN_SCALE_PX and wide[-1] < 10.0
     assert np.all(np.diff(np.log2(wide)) <= 0.5 + 1e-9)
     # below the optics' blur the range is 1.05 to 2 px, whatever the pixel size
-    assert Ridges().scales(100e-6) == Ridges().scales(200e-6)
+    assert crack_scales(THIN, 100e-6) == crack_scales(THIN, 200e-6)
 
 
 def test_background_is_the_surface_without_its_cracks():
@@ -151,7 +153,7 @@ def test_background_is_the_surface_without_its_cracks():
     grey = light.copy()
     grey[:, 100:102] *= 0.3
     grey[150:152, :] *= 0.3
-    background = Ridges().background(grey, pixel_size=50e-6)
+    background = Ridges().background(grey, pixel_size=50e-6, crack_width=THIN)
     np.testing.assert_allclose(background[50:250, 50:350], light[50:250, 50:350], rtol=0.02)
 
 
@@ -161,7 +163,7 @@ def test_hysteresis_keeps_a_faint_stretch_of_a_strong_crack_only():
     # a faint line: stronger than the low threshold, weaker than the high one
     grey[30, 100:190] = 0.8 * (1 - 0.15)
     grey[90, 100:190] = 0.8 * (1 - 0.15)  # the same faint line alone
-    lines = crack_mask(grey, method=Ridges(), pixel_size=50e-6)
+    lines = crack_mask(grey, method=Ridges(), pixel_size=50e-6, crack_width=THIN)
     assert lines[30, 10:185].all()
     assert not lines[85:95].any()
 
@@ -182,7 +184,8 @@ def test_crack_pixels_are_the_line_at_half_depth():
     grey = np.full((60, 80), 0.8)
     grey[:, 39:42] = 0.2  # three pixels wide, blurred by the optics
     grey = gaussian_filter1d(grey, 1.0, axis=1)
-    lines, cracks = Ridges().segment(grey, pixel_size=50e-6)
+    found = Ridges().segment(grey, pixel_size=50e-6, crack_width=THIN)
+    lines, cracks = found.lines, found.cracks
     assert np.all(lines[cracks])
     half_depth = grey <= (0.8 + grey.min()) / 2
     np.testing.assert_array_equal(cracks, half_depth)
@@ -194,13 +197,88 @@ def test_crack_pixels_are_the_line_at_half_depth():
     [
         (lambda: Ridges(low_contrast=0.3, high_contrast=0.2), "low_contrast"),
         (lambda: Ridges(low_contrast=0.0), "low_contrast"),
-        (lambda: Ridges(crack_width=(2e-4, 1e-4)).scales(5e-5), "crack_width"),
+        (lambda: crack_scales((2e-4, 1e-4), 5e-5), "crack_width"),
         (
-            lambda: Ridges(crack_width=(1e-4, 0.05)).check((100, 100), pixel_size=5e-5),
+            lambda: Ridges().check((100, 100), pixel_size=5e-5, crack_width=(1e-4, 0.05)),
             "crack_width",
+        ),
+        (
+            lambda: Ridges(texture_window=0.0).check(
+                (100, 100), pixel_size=5e-5, crack_width=THIN
+            ),
+            "texture_window",
         ),
     ],
 )
 def test_bad_ridge_parameters(make, key):
     with pytest.raises(InputError, match=key):
         make()
+
+
+@pytest.mark.parametrize("crack_width", [(5e-5, 5e-4), (1.25e-4, 3.5e-4)])
+def test_texture_ratio_is_the_measured_percentile_over_the_median(crack_width):
+    """A random field exceeds TEXTURE_RATIO times its median response at 0.1 % of pixels."""
+    noise = np.random.default_rng(4).standard_normal((1000, 1000)).astype(np.float32)
+    strength = ridge_strength(noise, crack_scales(crack_width, 50e-6))
+    ratio = np.quantile(strength, 0.999) / np.median(strength)
+    assert ratio == pytest.approx(TEXTURE_RATIO, rel=0.03)
+
+
+def textured_surface_with_a_crack(rng, *, texture):
+    """Grain-sized dark and light spots (relative depth `texture`) and one crack of depth 0.6."""
+    from scipy.ndimage import gaussian_filter
+
+    grains = gaussian_filter(rng.standard_normal((400, 400)), 2.0)
+    grey = 0.7 * (1 + texture * grains / grains.std())
+    grey[:, 200:203] *= 0.4
+    return np.clip(grey, 0, 1)
+
+
+def test_the_texture_floor_keeps_the_crack_and_drops_the_texture(rng):
+    grey = textured_surface_with_a_crack(rng, texture=0.12)
+    above = crack_mask(grey, method=Ridges(), pixel_size=50e-6)
+    plain = crack_mask(grey, method=Ridges(above_texture=False), pixel_size=50e-6)
+    off_crack = np.ones(grey.shape, dtype=bool)
+    off_crack[:, 190:213] = False
+    assert above[20:380, 201].all() and plain[20:380, 201].all()
+    # the texture's 0.1 % outliers start lines, grown by the hysteresis: about 1 %
+    assert above[off_crack].mean() < 0.015
+    assert plain[off_crack].mean() > 0.3  # without the floor the grains are lines too
+
+
+def test_dark_pixels_are_darker_than_the_surface_median_by_the_high_contrast():
+    grey = np.full((200, 200), 0.8)
+    grey[50:60, 50:60] = 0.8 * 0.75  # a void: 25 % darker
+    grey[120:130, 120:130] = 0.8 * 0.85  # a stain: 15 % darker
+    dark = Ridges().segment(grey, pixel_size=50e-6, crack_width=THIN).dark
+    assert dark[50:60, 50:60].all()
+    assert not dark[120:130, 120:130].any()
+    assert dark.sum() == 100
+
+
+@pytest.mark.parametrize("sigma_line", [4.5, 9.0])
+@pytest.mark.parametrize("offset", [0.0, 1.5, 2.5, 3.5])
+def test_the_reduced_scales_see_a_wide_line_as_the_full_image_does(sigma_line, offset):
+    """Scales from 2 PYRAMID_SCALE_PX on are filtered on a reduced image: within 3.5 %."""
+    from skimage.filters import sato
+
+    from beamparticle.imaging.ridges import PYRAMID_SCALE_PX
+
+    sigma = sigma_line * np.sqrt(2)  # the line's best scale
+    assert sigma >= 2 * PYRAMID_SCALE_PX
+    x = np.arange(240) - 120 - offset  # the line's middle anywhere on the blocks
+    line = np.tile(1 - 0.5 * np.exp(-(x**2) / (2 * sigma_line**2)), (64, 1)).astype(np.float32)
+    reduced = ridge_strength(line, (sigma,))[32]
+    full = sato(line, sigmas=[sigma], black_ridges=True, mode="mirror")[32]
+    assert reduced.max() == pytest.approx(full.max(), rel=0.035)
+    assert abs(np.argmax(reduced) - np.argmax(full)) <= 1  # on the line's middle
+
+
+def test_enlarge_is_bilinear_zoom_by_blocks(rng):
+    from scipy import ndimage
+
+    from beamparticle.imaging.ridges import enlarge
+
+    coarse = rng.random((17, 23)).astype(np.float32)
+    expected = ndimage.zoom(coarse, 4, order=1, mode="grid-mirror", grid_mode=True)
+    np.testing.assert_allclose(enlarge(coarse, 4, (65, 90)), expected[:65, :90], atol=1e-6)

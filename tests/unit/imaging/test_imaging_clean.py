@@ -7,11 +7,16 @@ from skimage.measure import euler_number, label
 from beamparticle.errors import InputError
 from beamparticle.imaging.clean import (
     close_gaps,
+    dilate,
+    erode,
+    fill_enclosed,
     fill_small_holes,
+    remove_short,
     remove_specks,
     remove_voids,
     shape_measures,
     skeleton,
+    thick_parts,
     void_cores,
 )
 
@@ -133,3 +138,71 @@ def test_a_void_on_a_crack_is_found_and_a_junction_is_not():
     assert voids[40, 30] and voids[35:46, 25:36].any()
     assert not voids[35:46, 70:90].any()
     assert not void_cores(cracks, lines, within=cracks, max_area=50).any()
+
+
+# ---- what the ridge filter finds, told from cracks by shape ---------------------------
+
+
+def ring(shape, centre, outer, inner):
+    rows, cols = np.mgrid[0 : shape[0], 0 : shape[1]]
+    distance = np.hypot(rows - centre[0], cols - centre[1])
+    return (distance <= outer) & (distance > inner)
+
+
+def test_the_inside_of_a_wide_crack_between_its_two_edges_is_filled():
+    lines = np.zeros((60, 200), dtype=bool)
+    lines[20:22, 10:190] = lines[28:30, 10:190] = True  # two edges of a 10 px crack
+    lines[20:30, 10:12] = lines[20:30, 188:190] = True  # closed at its ends
+    nothing_dark = np.zeros_like(lines)
+    filled = fill_enclosed(lines, dark=nothing_dark, max_area=10, max_width=8)
+    assert filled[20:30, 10:190].all()  # 6 px wide inside: within the widest crack
+    kept = fill_enclosed(lines, dark=nothing_dark, max_area=10, max_width=4)
+    assert not kept[23:27, 20:180].any()  # wider than the widest crack: a cell
+
+
+def test_a_dark_hole_is_a_void_a_light_one_a_cell():
+    lines = ring((80, 160), (40, 40), 20, 16) | ring((80, 160), (40, 120), 20, 16)
+    dark = np.zeros_like(lines)
+    dark[25:56, 25:56] = True  # the left ring holds a dark void
+    filled = fill_enclosed(lines, dark=dark, max_area=10, max_width=4)
+    assert filled[40, 40] and not filled[40, 120]
+
+
+def test_thick_parts_are_what_a_disk_twice_the_widest_crack_fits_in():
+    lines = np.zeros((120, 200), dtype=bool)
+    lines[50:56, :] = True  # a crack 6 px wide
+    rows, cols = np.mgrid[0:120, 0:200]
+    lines |= np.hypot(rows - 53, cols - 100) <= 15  # a void of 30 px on it
+    thick = thick_parts(lines, width=16)
+    assert thick[53, 100] and thick[53, 90] and not thick[53, 150] and not thick[53, 10]
+    assert not (thick & ~lines).any()
+
+
+def test_short_parts_go_and_the_voids_of_long_cracks_stay():
+    lines = np.zeros((100, 300), dtype=bool)
+    lines[20, 10:290] = True  # a long crack
+    lines[60:63, 100:120] = True  # a fragment: 20 px
+    thick = np.zeros_like(lines)
+    thick[15:26, 140:151] = True  # a void on the long crack
+    thick[80:91, 200:211] = True  # a lone void
+    lines |= thick
+    fragments = remove_short(lines, thick=thick, min_length=50)
+    assert fragments.lines[20, 10:290].all() and fragments.lines[15:26, 140:151].all()
+    assert not fragments.lines[60:63].any() and not fragments.lines[80:91].any()
+    assert fragments.thick[20, 145] and not fragments.thick[85, 205]
+    assert fragments.n_removed == 1
+    assert fragments.removed_extent == pytest.approx([np.hypot(3, 20)])
+
+
+def test_erosion_and_dilation_are_by_the_euclidean_disk():
+    from scipy import ndimage
+
+    rng = np.random.default_rng(1)
+    mask = ndimage.binary_dilation(rng.random((120, 150)) > 0.97, iterations=2)
+    for radius in (1, 2.5, 4.2):
+        np.testing.assert_array_equal(
+            erode(mask, radius), ndimage.distance_transform_edt(mask) > radius
+        )
+        np.testing.assert_array_equal(
+            dilate(mask, radius), ndimage.distance_transform_edt(~mask) <= radius
+        )

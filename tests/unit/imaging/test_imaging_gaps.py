@@ -143,3 +143,16 @@ def test_no_reach_no_bridge(reach):
     )
     assert bridges == 0
     np.testing.assert_array_equal(bridged, skeleton)
+
+
+def test_a_branch_shorter_than_the_mask_is_wide_is_a_spur():
+    """Thinning a wide crack's bumpy mask leaves spurs as long as the crack is wide."""
+    skeleton = np.zeros((60, 120), dtype=bool)
+    skeleton[30, 5:115] = True
+    skeleton[22:30, 40] = True  # 8 px branch: a bump of a 10 px wide mask
+    skeleton[10:30, 80] = True  # 20 px branch: a crack branching off
+    skeleton = thin_junctions(skeleton)
+    width = np.full(skeleton.shape, 10.0)
+    pruned = prune_spurs(skeleton, length=3, width=width)
+    assert not pruned[22:29, 40].any() and pruned[10:29, 80].all()
+    assert prune_spurs(skeleton, length=3)[22:29, 40].all()  # without the width, kept

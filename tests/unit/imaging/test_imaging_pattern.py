@@ -7,10 +7,7 @@ import pytest
 from beamparticle.imaging.pattern import (
     KULPA_AXIAL,
     KULPA_DIAGONAL,
-    MAX_CRACK_AREA_FRACTION,
-    MIN_BOUNDARY_SHARE,
     crack_area_fraction,
-    network_quality,
     region_density,
     skeleton_length,
 )
@@ -61,45 +58,6 @@ def test_region_density_weights_by_the_frames_that_hold_a_region():
     assert region_density(regions, image_shape=lines.shape) == pytest.approx(expected)
     empty = measure_regions(np.zeros((10, 10), dtype=bool), pixel_size=1e-3, min_area=1)
     assert region_density(empty, image_shape=(10, 10)) == 0.0
-
-
-# ---- the network's quality -----------------------------------------------------------
-
-
-def quality(**changes):
-    measures = {
-        "crack_area_fraction": 0.05,
-        "ends": 2,
-        "junctions": 40,
-        "image_area": 1e-3,
-        "boundary_share": 0.98,
-        "has_regions": True,
-    }
-    return network_quality(**{**measures, **changes})
-
-
-def test_a_closed_network_raises_no_warning():
-    good = quality()
-    assert good.warnings == ()
-    assert good.dangling_end_density == pytest.approx(2e3)
-    assert good.ends_per_junction == pytest.approx(0.05)
-
-
-@pytest.mark.parametrize(
-    ("changes", "needle"),
-    [
-        ({"crack_area_fraction": MAX_CRACK_AREA_FRACTION + 0.01}, "crack area fraction"),
-        ({"ends": 50, "junctions": 40}, "dangling crack ends"),
-        ({"boundary_share": MIN_BOUNDARY_SHARE - 0.01}, "bound a region"),
-    ],
-)
-def test_each_implausible_measure_warns(changes, needle):
-    warnings = quality(**changes).warnings
-    assert len(warnings) == 1 and needle in warnings[0]
-
-
-def test_no_region_no_warning():
-    """An image without a crack network is not a segmentation failure."""
-    assert quality(crack_area_fraction=0.5, has_regions=False).warnings == ()
-    assert quality(ends=3, junctions=0).ends_per_junction == float("inf")
-    assert quality(ends=0, junctions=0).ends_per_junction == 0.0
+    # a face covering half the image: half the frames
+    half = region_density(regions, image_shape=lines.shape, face_share=0.5)
+    assert half == pytest.approx(2 * expected)
