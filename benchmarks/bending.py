@@ -48,8 +48,8 @@ from beamparticle.lattice.calibration import calibrate
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver
+from beamparticle.lattice.laws import BrittleLaw, SawtoothLaw
 from beamparticle.lattice.model import build_lattice
-from beamparticle.lattice.softening import SawtoothSoftening
 
 
 def _best(function, repeat: int) -> float:
@@ -125,7 +125,9 @@ def main() -> None:
     cell_size = 0.004 if args.quick else 0.002
     specimen = Specimen()  # the lattice of the rectangle; the notch is cut at rest
     tested = Specimen(notch_depth=0.05, notch_width=0.002) if args.notched else specimen
-    softening = None if args.teeth is None else SawtoothSoftening(args.fracture_energy, args.teeth)
+    failure_law = (
+        BrittleLaw() if args.teeth is None else SawtoothLaw(args.fracture_energy, args.teeth)
+    )
     props = calibrate(34e9, 0.2)
     started = time.perf_counter()
     lattice = build_lattice(
@@ -168,7 +170,7 @@ def main() -> None:
         ContactLaw(0.3),
         extra_bodies=PLATES,
         foundation=setup.hinges(),
-        softening=softening,
+        failure_law=failure_law,
         options=FractureOptions(backend=backend),
         observer=sample,
     )
@@ -209,7 +211,7 @@ def main() -> None:
         refactor_time = float(np.median(samples))
 
     peak = int(np.argmax(result.force))
-    law = "brittle" if softening is None else f"saw-tooth, {softening.teeth} teeth"
+    law = "brittle" if args.teeth is None else f"saw-tooth, {args.teeth} teeth"
     beam = "notched" if args.notched else "unnotched"
     print(f"{beam} beam, {law} beams")
     print(

@@ -25,6 +25,7 @@ __all__ = [
     "MaterialConfig",
     "LatticeConfig",
     "FailureConfig",
+    "check_failure_law",
     "ContactConfig",
     "SolverConfig",
     "BendingConfig",
@@ -131,9 +132,9 @@ class LatticeConfig(Section):
 
 class FailureConfig(Section):
     """Beam failure criterion ``(<eps>+/eps_cr)^p + (|dtheta|/theta_cr)^q >= 1``, and
-    what a beam at it does: break at once (``law = "brittle"``, the default) or lose its
-    stiffness in ``teeth`` steps dissipating ``fracture_energy`` per unit facet area
-    (``"sawtooth"``, :mod:`beamparticle.lattice.softening`)."""
+    what a beam at it does (:mod:`beamparticle.lattice.laws`): break at once
+    (``law = "brittle"``, the default) or lose its stiffness in ``teeth`` steps
+    dissipating ``fracture_energy`` per unit facet area (``"sawtooth"``)."""
 
     critical_strain: float = Field(1.2e-4, gt=0, lt=1, description="eps_cr, tensile strain")
     critical_rotation: float = Field(2e-3, gt=0, lt=1, description="theta_cr (rad)")
@@ -157,6 +158,22 @@ class FailureConfig(Section):
         if self.law == "brittle" and self.fracture_energy is not None:
             raise invalid("law", '"sawtooth" when fracture_energy is set', self.law)
         return self
+
+    def to_law(self):
+        """Return the :class:`~beamparticle.lattice.laws.FailureLaw` of the section."""
+        from beamparticle.lattice.laws import BrittleLaw, SawtoothLaw
+
+        if self.law == "sawtooth":
+            return SawtoothLaw(self.fracture_energy, self.teeth)
+        return BrittleLaw()
+
+
+def check_failure_law(failure: FailureConfig, *, study: str, usable: tuple[str, ...]) -> None:
+    """Raise naming ``failure.law`` if the study `study` cannot use the law of `failure`
+    (it can use the laws `usable`)."""
+    if failure.law not in usable:
+        laws = " or ".join(repr(law) for law in usable)
+        raise invalid("failure.law", f"{laws}: the laws the study {study} can use", failure.law)
 
 
 class ContactConfig(Section):

@@ -144,7 +144,41 @@ def test_no_import_circles():
     assert circle is None, "import circle: " + " -> ".join(circle or [])
 
 
+#: what the failure laws (lattice/laws/) may import of the lattice: each other, the
+#: criterion and the beam's kinematics; never the event loop that drives them, its
+#: springs or its systems (a law is plugged into the solver, not built on it)
+LAW_IMPORTS = (
+    "beamparticle.lattice.laws",
+    "beamparticle.lattice.failure",
+    "beamparticle.lattice.beam",
+)
+
+
+def lattice_imports_beyond(graph, package: str, allowed) -> list[str]:
+    """The imports of lattice modules by the modules of `package` outside `allowed`."""
+    return [
+        f"{module} imports {target}"
+        for module in sorted(graph)
+        if module == package or module.startswith(package + ".")
+        for target in sorted(graph[module])
+        if target.startswith("beamparticle.lattice")
+        and not any(target == a or target.startswith(a + ".") for a in allowed)
+    ]
+
+
+def test_failure_laws_sit_below_the_solver():
+    laws = [m for m in GRAPH if m.startswith("beamparticle.lattice.laws.")]
+    assert {"beamparticle.lattice.laws.brittle", "beamparticle.lattice.laws.sawtooth"} <= set(laws)
+    beyond = lattice_imports_beyond(GRAPH, "beamparticle.lattice.laws", LAW_IMPORTS)
+    assert not beyond, "\n".join(beyond)
+
+
 def test_the_checks_can_fail():
+    assert lattice_imports_beyond(
+        {"beamparticle.lattice.laws.new": {"beamparticle.lattice.fracture"}},
+        "beamparticle.lattice.laws",
+        LAW_IMPORTS,
+    ) == ["beamparticle.lattice.laws.new imports beamparticle.lattice.fracture"]
     planted = {
         "beamparticle.lattice.model": {"beamparticle.config"},
         "beamparticle.config": {"beamparticle.geometry.specimen"},

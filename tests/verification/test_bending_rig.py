@@ -21,6 +21,7 @@ from beamparticle.lattice.calibration import calibrate
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver, Stage
+from beamparticle.lattice.laws import SawtoothLaw
 from beamparticle.lattice.model import build_lattice
 from beamparticle.stopping import StopReason
 from beamparticle.studies.common import curve_summary
@@ -30,6 +31,7 @@ BEAM = Specimen(length=0.24, height=0.06, thickness=0.1)
 NOTCHED = dataclasses.replace(BEAM, notch_depth=0.03, notch_width=0.003)
 LAYOUT = BendingLayout(span=0.2, plate_width=0.012)
 CRITERION = FailureCriterion(1.2e-4, 2e-3)
+SAWTOOTH = SawtoothLaw(100.0, teeth=5)
 
 
 def rig_lattice(seed: int):
@@ -597,18 +599,25 @@ def eigenstrain4(lattice4):
     return dried(lattice4, surface=-1e-3)
 
 
-def test_a_notched_run_from_the_unnotched_runs_shrinkage_equals_its_own(lattice4, eigenstrain4):
+@pytest.mark.parametrize("failure_law", [None, SAWTOOTH], ids=["brittle", "sawtooth"])
+def test_a_notched_run_from_the_unnotched_runs_shrinkage_equals_its_own(
+    lattice4, eigenstrain4, failure_law
+):
     store = Store()
-    unnotched, _ = bend(lattice4, BEAM, eigenstrain=eigenstrain4, checkpoints=store)
+    laws = {"failure_law": failure_law}
+    unnotched, _ = bend(lattice4, BEAM, eigenstrain=eigenstrain4, checkpoints=store, **laws)
     assert (store.saved, store.loaded) == (1, 0)
-    notched, setup = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, checkpoints=store)
+    notched, setup = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, checkpoints=store, **laws)
     assert (store.saved, store.loaded) == (1, 1)  # the stage was taken, not computed
-    alone, _ = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4)
-    assert np.count_nonzero(alone.broken_stage == "shrinkage") > 5  # drying broke beams
+    alone, _ = bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, **laws)
+    # drying broke beams (or softened them: the law's per-beam state is in the checkpoint)
+    changed = "break" if failure_law is None else "soften"
+    shrinkage = alone.of_stage("shrinkage")
+    assert np.count_nonzero(shrinkage & (alone.kind == changed)) > 5
     assert setup.notch_beams.size and "notch" in set(alone.stage)
     same_results(notched, alone)
     # and the unnotched run that kept the checkpoint is the run without a store
-    same_results(unnotched, bend(lattice4, BEAM, eigenstrain=eigenstrain4)[0])
+    same_results(unnotched, bend(lattice4, BEAM, eigenstrain=eigenstrain4, **laws)[0])
 
 
 def test_another_shrinkage_mesh_or_law_is_another_fingerprint(lattice4, eigenstrain4):
@@ -619,8 +628,11 @@ def test_another_shrinkage_mesh_or_law_is_another_fingerprint(lattice4, eigenstr
     bend(other, NOTCHED, eigenstrain=dried(other, surface=-1e-3), checkpoints=store)
     # the notch cut before drying changes the stage itself
     bend(lattice4, NOTCHED, eigenstrain=eigenstrain4, notch_before=True, checkpoints=store)
-    assert (store.saved, store.loaded) == (4, 0)
-    assert len(store.kept) == 4
+    # another failure law, or another fracture energy of the same law
+    for law in (SAWTOOTH, SawtoothLaw(2 * SAWTOOTH.fracture_energy, SAWTOOTH.teeth)):
+        bend(lattice4, BEAM, eigenstrain=eigenstrain4, checkpoints=store, failure_law=law)
+    assert (store.saved, store.loaded) == (6, 0)
+    assert len(store.kept) == 6
 
 
 def test_a_resumed_solver_runs_only_the_stages_left_and_refuses_others(lattice4, eigenstrain4):

@@ -9,7 +9,7 @@ from beamparticle.lattice.backends import SingularMatrixError, available_backend
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureSolver
-from beamparticle.lattice.softening import SawtoothSoftening
+from beamparticle.lattice.laws import SawtoothLaw
 from beamparticle.lattice.statics import Constraints, solve_static
 from tests.fracture_helpers import small_lattice, tension_dofs, tension_stage
 
@@ -157,13 +157,13 @@ def test_sawtooth_solver_matches_brute_force(backend):
     lattice = small_lattice(length=0.016, height=0.008, cell_size=0.001, seed=2)
     end = 2e-5
     law = ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12)
-    softening = SawtoothSoftening(5.0, teeth=4)
+    softening = SawtoothLaw(5.0, teeth=4)
     teeth = softening.teeth_of(lattice.beam_modulus, lattice.beam_length, EPS_CR)
     solver = FractureSolver(
         lattice,
         FailureCriterion(EPS_CR, THETA_CR),
         law,
-        softening=softening,
+        failure_law=softening,
         options=FractureOptions(backend=backend),
     )
     result = solver.run([tension_stage(lattice, end)])

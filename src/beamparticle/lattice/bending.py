@@ -72,9 +72,9 @@ from beamparticle.geometry.specimen import BendingLayout, Specimen, notch_polygo
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureResult, FractureSolver, Stage
+from beamparticle.lattice.laws import FailureLaw
 from beamparticle.lattice.model import Lattice, cell_dofs, dof
 from beamparticle.lattice.plates import RigidPlate, hinge_stiffness, place_plate, plate_contacts
-from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import Foundation
 from beamparticle.stopping import StopReason
 
@@ -418,7 +418,7 @@ def run_lattice_bending(
     support_friction: float = 0.0,
     density: float = 0.0,
     plates: str = "hinged",
-    softening: SawtoothSoftening | None = None,
+    failure_law: FailureLaw | None = None,
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
@@ -432,8 +432,9 @@ def run_lattice_bending(
     `creep_coefficient` (phi >= 0) relaxes the shrinkage stresses (effective modulus);
     `support_friction` is the Coulomb coefficient of the left support (0: none);
     `density` (kg/m^3) the beam's, for its weight on the supports (0: weightless);
-    `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`); `softening` the
-    saw-tooth law of the beams (None: brittle); `checkpoints` a store of shrinkage
+    `plates` ``"hinged"`` or ``"square"`` (:data:`PLATE_ROTATIONS`); `failure_law` what
+    a beam at its criterion does (:mod:`beamparticle.lattice.laws`; None: brittle);
+    `checkpoints` a store of shrinkage
     stages shared by runs (see the module docstring; None: the run computes its own).
     """
     setup = lattice_bending_setup(
@@ -452,7 +453,7 @@ def run_lattice_bending(
         beam_eigenstrain=beam_eigenstrain,
         body_force=setup.body_force(),
         foundation=setup.hinges(),
-        softening=softening,
+        failure_law=failure_law,
         options=options,
         progress=progress,
         observer=observer,

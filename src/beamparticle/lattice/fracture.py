@@ -47,13 +47,12 @@ from threadpoolctl import threadpool_limits
 
 from beamparticle.lattice.active_set import ContactChanges, contact_changes
 from beamparticle.lattice.backends import Backend, SingularMatrixError, get_backend
-from beamparticle.lattice.beam import ROTATION_PER_ANTISYMMETRIC_MODE
 from beamparticle.lattice.contact import OPEN, SLIP, STICK, ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.free_parts import FreeParts
+from beamparticle.lattice.laws import BeamEvent, BrittleLaw, FailureLaw
 from beamparticle.lattice.mechanisms import runaway_motion
 from beamparticle.lattice.model import cell_dofs, extra_dofs
-from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import SpringNetwork
 from beamparticle.lattice.stage_system import StageSystem, State
 from beamparticle.lattice.stages import (
@@ -140,14 +139,15 @@ class FractureOptions:
 
 
 class FractureSolver:
-    """Event-driven brittle fracture of a lattice with contact and friction.
+    """Event-driven fracture of a lattice with contact and friction.
 
     Parameters
     ----------
     lattice : Lattice
         The lattice (:class:`~beamparticle.lattice.model.Lattice`).
     criterion : FailureCriterion
-        Beam failure criterion (thresholds per beam or shared).
+        Beam failure criterion (thresholds per beam or shared): the thresholds of the
+        beams' first events.
     contact_law : ContactLaw
         Friction coefficient and penalty factors of broken facets.
     extra_bodies : tuple of str, optional
@@ -167,10 +167,12 @@ class FractureSolver:
         switch leaves the body touching at one point or none, the hinge's rest angle
         moves to the body's turn then, so that a plate letting go of the specimen keeps
         its turn.
-    softening : SawtoothSoftening, optional
-        Saw-tooth softening of the beams (:mod:`beamparticle.lattice.softening`): a beam
-        reaching its threshold loses stiffness by one tooth (a ``soften`` event) and is
-        removed at its last; None (the default) breaks beams at once (brittle).
+    failure_law : FailureLaw, optional
+        What a beam reaching its criterion does (:mod:`beamparticle.lattice.laws`):
+        :class:`~beamparticle.lattice.laws.BrittleLaw` (the default) breaks it at once,
+        :class:`~beamparticle.lattice.laws.SawtoothLaw` softens it tooth by tooth (a
+        ``soften`` event each) and removes it at its last. Its per-beam state is part of
+        the solver's state (and of its checkpoints).
     options : FractureOptions, optional
         Numerical settings (backend, limits, resynchronisation).
     progress : Progress, optional
@@ -192,7 +194,7 @@ class FractureSolver:
         initially_broken=None,
         body_force=None,
         foundation=None,
-        softening: SawtoothSoftening | None = None,
+        failure_law: FailureLaw | None = None,
         options: FractureOptions | None = None,
         progress: Progress | None = None,
         observer=None,
@@ -225,13 +227,9 @@ class FractureSolver:
         self.beam_dissipated = 0.0
         #: (m,) the same for each beam (J): where the dissipation lies
         self.beam_dissipated_each = np.zeros(lattice.n_beams)
-        self.softening = softening
-        self._teeth = None
-        self._tooth = np.zeros(lattice.n_beams, dtype=np.int64)  # each beam's tooth
-        if softening is not None:
-            self._teeth = softening.teeth_of(
-                lattice.beam_modulus, lattice.beam_length, criterion.critical_strain
-            )
+        self.failure_law = failure_law if failure_law is not None else BrittleLaw()
+        #: the law's state on this lattice: the thresholds of each beam's next event
+        self._failure = self.failure_law.on(lattice, criterion)
         self._pending_kind = "break"
         self._stages_done: list[str] = []  # the names of the stages run
         self.creep = 0.0
@@ -242,7 +240,6 @@ class FractureSolver:
         self.stop_detail = ""
         self.contact_holds = 0
         self.free_parts = FreeParts(lattice, self.extra_bodies, options.max_fragment_fraction)
-        self._criterion = criterion
         self._stage_fields: dict = {}
         self._peak_states: dict = {}
         self._solves = self._factorizations = 0
@@ -396,7 +393,7 @@ class FractureSolver:
     def _start_stage(self, stage: Stage) -> State:
         """Relax, cut, connect and factorise for `stage`; return its first solution."""
         network = self.network
-        self._criterion = self._at_teeth(self.criterion.scaled(stage.threshold_factor))
+        self._failure.start_stage(stage.threshold_factor)
         if stage.eigenstrain is not None:  # a new pattern from the eigenstrain reached
             network.rebase_eigenstrain(self.eta, stage.eigenstrain)
             self.eta = 0.0
@@ -621,11 +618,11 @@ class FractureSolver:
                     if self._pending_release is not None:
                         self._add_cascade_release(self._pending_release - energy)
                     self._pending_release = energy
-                    softens = self._softens(critical)
-                    self._pending_kind = "soften" if softens else "break"
-                    self._record_break(state, lam, critical, energy, kind=self._pending_kind)
-                    change = self._soften if softens else self._break
-                    state = self._guarded(state, lam, partial(change, critical), complete=first)
+                    event = self._failure.next_event(critical)
+                    self._pending_kind = event.kind
+                    self._record_break(state, lam, critical, energy, event)
+                    change = partial(self._change_beam, critical, event)
+                    state = self._guarded(state, lam, change, complete=first)
                     task.update(
                         lam,
                         events=len(self.events),
@@ -680,9 +677,9 @@ class FractureSolver:
             self.body_factor = system.body_start + lam * system.body_rate
             self._stage_fields[stage.name] = self._stage_end(self.u, self.eta)
             if self._peak_state is not None:
-                u, intact, status, *tooth = self._peak_state
+                u, intact, status, law_state = self._peak_state
                 self._peak_states[stage.name] = self._state_at(
-                    u, intact, status, self.eta, tooth=tooth[0] if tooth else None
+                    u, intact, status, self.eta, law_state=law_state
                 )
             task.close()
 
@@ -849,48 +846,26 @@ class FractureSolver:
         mode_forces = state.forces_a.beam
         if state.complete:
             mode_forces = mode_forces + lam * state.forces_b.beam
-        index = self._criterion.index(*self.network.beam_measures_of(mode_forces))
+        index = self._failure.criterion.index(*self.network.beam_measures_of(mode_forces))
         beam = int(np.argmax(index))
         return beam if index[beam] >= 1.0 and self.intact[beam] else None
 
-    def _break(self, beam: int) -> None:
-        self.broken_order.append(beam)
-        self.broken_stage.append(self._stage.name)
-        self._system.remove_beam(beam)
+    def _change_beam(self, beam: int, event: BeamEvent) -> None:
+        """Apply `event` to `beam`: remove it (a break: its facet becomes a contact point)
+        or scale its stiffness (a tooth); the failure law's state then follows it."""
+        if event.removes:
+            self.broken_order.append(beam)
+            self.broken_stage.append(self._stage.name)
+            self._system.remove_beam(beam)
+        else:
+            self._system.soften_beam(beam, event.stiffness_ratio)
+        self._failure.advance(beam, event)
 
     def _add_cascade_release(self, energy: float) -> None:
         """Count what the last break or soften event of a cascade gave up, by its kind."""
         self.released += energy
         if self._pending_kind == "soften":
             self.softening_released += energy
-
-    def _softens(self, beam: int) -> bool:
-        """Whether `beam`, at its threshold, drops a tooth (False: it breaks)."""
-        return self._teeth is not None and self._tooth[beam] < self._teeth.count - 1
-
-    def _soften(self, beam: int) -> None:
-        """Drop `beam` to its next tooth: less stiffness, higher thresholds."""
-        teeth, k = self._teeth, int(self._tooth[beam])
-        self._tooth[beam] = k + 1
-        stiffness = teeth.stiffness_ratio[beam]
-        self._system.soften_beam(beam, float(stiffness[k + 1] / stiffness[k]))
-        growth = teeth.threshold_ratio[beam, k + 1] / teeth.threshold_ratio[beam, k]
-        self._criterion.critical_strain[beam] *= growth
-        self._criterion.critical_rotation[beam] *= growth
-
-    def _at_teeth(self, criterion: FailureCriterion, tooth=None) -> FailureCriterion:
-        """`criterion` with each beam's thresholds at its tooth (`tooth`: default now)."""
-        if self._teeth is None:
-            return criterion
-        tooth = self._tooth if tooth is None else tooth
-        beams = np.arange(self.lattice.n_beams)
-        ratio = self._teeth.threshold_ratio[beams, tooth]
-        return FailureCriterion(
-            np.broadcast_to(criterion.critical_strain, ratio.shape) * ratio,
-            np.broadcast_to(criterion.critical_rotation, ratio.shape) * ratio,
-            criterion.strain_exponent,
-            criterion.rotation_exponent,
-        )
 
     # ------------------------------------------------------------------ contacts
     def _contact_changes(
@@ -964,7 +939,7 @@ class FractureSolver:
         best = (stage.end, "end")
         # broken beams carry no force: they never reach the threshold
         strain, rotation = self.network.beam_measures(state.forces_a, state.forces_b)
-        found = self._criterion.first_crossing(strain, rotation, lam, best[0])
+        found = self._failure.criterion.first_crossing(strain, rotation, lam, best[0])
         if found is not None:
             best = (found[0], "break")
         c = self.contacts
@@ -1028,9 +1003,10 @@ class FractureSolver:
 
     # ------------------------------------------------------------------ records
     def _record_break(
-        self, state: State, lam: float, beam: int, energy: float, *, kind: str = "break"
+        self, state: State, lam: float, beam: int, energy: float, event: BeamEvent
     ) -> None:
-        """Record the break of `beam`, with the terms of its failure index.
+        """Record the `event` of `beam` (a break or a tooth), with the terms of its
+        failure index and what the beam itself gives up (:meth:`BeamEvent.dissipated`).
 
         The state is stable when the beam is just at its strength (``P = 1`` to
         round-off: reached by loading); a beam above it (inside an avalanche, or at the
@@ -1043,18 +1019,13 @@ class FractureSolver:
         forces = np.zeros(3 * self.lattice.n_beams)
         forces[modes] = mode_forces
         strain, rotation = (part[beam] for part in self.network.beam_measures_of(forces))
-        strain_term, rotation_term = self._criterion.terms([strain], [rotation], [beam])
-        if self._teeth is not None:
-            # what the beam itself gives up: its energy, or the part of it the tooth takes
-            own = 0.5 * float(np.sum(mode_forces**2 / self.network.active_stiffness[modes]))
-            if kind == "soften":
-                ratios = self._teeth.stiffness_ratio[beam]
-                k = int(self._tooth[beam])
-                own *= 1.0 - ratios[k + 1] / ratios[k]
-            self.beam_dissipated += own
-            self.beam_dissipated_each[beam] += own
+        strain_term, rotation_term = self._failure.criterion.terms([strain], [rotation], [beam])
+        stored = 0.5 * float(np.sum(mode_forces**2 / self.network.active_stiffness[modes]))
+        own = event.dissipated(stored)
+        self.beam_dissipated += own
+        self.beam_dissipated_each[beam] += own
         self._record(
-            kind,
+            event.kind,
             state,
             lam,
             beam,
@@ -1105,9 +1076,8 @@ class FractureSolver:
         self.events.append(event)
         if stable and event.force > self._peak.force:
             self._peak = Peak(event.force, lam)
-            self._peak_state = (u.copy(), self.intact.copy(), self._facet_status())
-            if self._teeth is not None:
-                self._peak_state += (self._tooth.copy(),)
+            law_state = self._failure.state()
+            self._peak_state = (u.copy(), self.intact.copy(), self._facet_status(), law_state)
         if self.observer is not None:
             self.observer(event, u, self.intact)
 
@@ -1128,26 +1098,15 @@ class FractureSolver:
         status[c.ids[facet]] = c.status[facet]
         return status
 
-    def _state_at(self, u, intact, status, eta: float, *, gap=None, tooth=None) -> StageEnd:
-        """A state of the run with the failure index of its intact beams (softened beams
-        at their `tooth`, default their tooth now)."""
+    def _state_at(self, u, intact, status, eta: float, *, gap=None, law_state=None) -> StageEnd:
+        """A state of the run with the failure index of its intact beams (with the
+        failure law's per-beam `law_state` then, default now)."""
         network = self.network
-        criterion = self._criterion
-        if self._teeth is not None:
-            base = self.criterion.scaled(self._stage.threshold_factor)
-            criterion = self._at_teeth(base, self._tooth if tooth is None else tooth)
         reference = eta * network.beam_eigen
         if network.beam_offset is not None:
             reference = reference + network.beam_offset
-        if self._teeth is None:
-            stiffness = network.beam_stiffness * np.repeat(intact, 3)
-            forces = stiffness * (network.beam_operator @ u - reference)
-            strain, rotation = network.beam_measures_of(forces)
-        else:  # softened beams: the measures of their deformation (their stiffness varies)
-            deformation = network.beam_operator @ u - reference
-            strain = deformation[0::3] / self.lattice.beam_length
-            rotation = ROTATION_PER_ANTISYMMETRIC_MODE * deformation[2::3]
-        index = criterion.index(strain, rotation)
+        deformation = network.beam_operator @ u - reference
+        index = self._failure.failure_index(deformation, law_state)
         index[~intact] = 0.0
         gap = np.full(2 * self.lattice.n_beams, np.nan) if gap is None else gap
         return StageEnd(u.copy(), intact.copy(), index, gap, status)

@@ -44,6 +44,7 @@ import numpy as np
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureOptions, FractureResult, FractureSolver, Stage
+from beamparticle.lattice.laws import FailureLaw
 from beamparticle.lattice.model import Lattice, cell_dofs
 from beamparticle.lattice.springs import Foundation
 
@@ -338,18 +339,29 @@ def run_skin(
     *,
     increments: Sequence[float] = (1.0,),
     names: Sequence[str] | None = None,
+    failure_law: FailureLaw | None = None,
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
 ) -> FractureResult:
     """Shrink the skin: the eigenstrain ``eta beam_eigenstrain`` with ``eta`` from 0 to
     ``sum(increments)``, one stage per increment (named `names`, default
-    ``shrinkage_1 ...``), on the foundation and held edges of `restraint`."""
+    ``shrinkage_1 ...``), on the foundation and held edges of `restraint`; its beams
+    follow `failure_law` (:mod:`beamparticle.lattice.laws`; None: brittle)."""
     names = names or [f"shrinkage_{k + 1}" for k in range(len(increments))]
     stages = skin_stages(held_dofs(lattice, restraint), increments, names)
-    return _skin_solver(
-        lattice, criterion, law, restraint, beam_eigenstrain, options, progress, observer
-    ).run(stages)
+    solver = _skin_solver(
+        lattice,
+        criterion,
+        law,
+        restraint,
+        beam_eigenstrain,
+        failure_law=failure_law,
+        options=options,
+        progress=progress,
+        observer=observer,
+    )
+    return solver.run(stages)
 
 
 def shrink_skin(
@@ -359,27 +371,32 @@ def shrink_skin(
     restraint: SkinRestraint,
     loading: SkinLoading | PatternLoading,
     *,
+    failure_law: FailureLaw | None = None,
     options: FractureOptions | None = None,
     progress=None,
     observer=None,
 ) -> FractureResult:
     """Shrink the skin along the stages of `loading`, on the foundation and held edges
-    of `restraint`."""
+    of `restraint`; its beams follow `failure_law` (None: brittle)."""
     eigenstrain = loading.initial_eigenstrain(lattice.n_beams)
     solver = _skin_solver(
-        lattice, criterion, law, restraint, eigenstrain, options, progress, observer
+        lattice,
+        criterion,
+        law,
+        restraint,
+        eigenstrain,
+        failure_law=failure_law,
+        options=options,
+        progress=progress,
+        observer=observer,
     )
     return solver.run(loading.stages(held_dofs(lattice, restraint)))
 
 
-def _skin_solver(lattice, criterion, law, restraint, eigenstrain, options, progress, observer):
+def _skin_solver(lattice, criterion, law, restraint, eigenstrain, **settings) -> FractureSolver:
+    """The solver of the skin; `settings` are the solver's keyword arguments (the
+    failure law, options, progress and observer)."""
+    foundation = skin_foundation(lattice, restraint.stiffness) if restraint.bonded else None
     return FractureSolver(
-        lattice,
-        criterion,
-        law,
-        beam_eigenstrain=eigenstrain,
-        foundation=skin_foundation(lattice, restraint.stiffness) if restraint.bonded else None,
-        options=options,
-        progress=progress,
-        observer=observer,
+        lattice, criterion, law, beam_eigenstrain=eigenstrain, foundation=foundation, **settings
     )

@@ -225,7 +225,7 @@ class SpringNetwork:
 
     def soften_beams(self, beams, ratio) -> None:
         """Multiply the stiffness of intact `beams` (all three modes) by `ratio` (one per
-        beam, in (0, 1)): a tooth of saw-tooth softening (:mod:`.softening`)."""
+        beam, in (0, 1)): a tooth of saw-tooth softening (:mod:`.laws.sawtooth`)."""
         beams = np.atleast_1d(np.asarray(beams, dtype=np.int64))
         ratio = np.broadcast_to(np.asarray(ratio, dtype=float), beams.shape)
         modes = (3 * beams[:, None] + np.arange(3)).ravel()

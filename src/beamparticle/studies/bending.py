@@ -50,9 +50,9 @@ from beamparticle.studies.common import (
     contact_law_from_config,
     criterion_from_config,
     curve_summary,
+    failure_law_from_config,
     lattice_for_study,
     quick_cells,
-    softening_from_config,
     write_fracture_run,
 )
 from beamparticle.studies.shrinkage import quick_drying, study_shrinkage
@@ -142,6 +142,7 @@ def run(
         unnotched, config.lattice, config.material, rng=rng, progress=progress
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
+    failure_law = failure_law_from_config(config.failure, study=config.study)
     field = study_shrinkage(
         config.shrinkage,
         unnotched,
@@ -164,7 +165,7 @@ def run(
         support_friction=config.contact.support_friction,
         density=config.material.density,
         plates=config.bending.plates,
-        softening=softening_from_config(config.failure),
+        failure_law=failure_law,
         options=FractureOptions(
             backend=config.solver.backend, max_events=config.loading.max_events
         ),
@@ -195,7 +196,7 @@ def run(
         hidden_cells=setup.notch_cells,
         files=config.output.files,
     )
-    summary = curve_summary(result, "bending")
+    summary = curve_summary(result, "bending", failure_law=failure_law)
     for stage in ("shrinkage", "notch", "resting", "bending"):
         summary.update(result.break_diagnostics(stage))
     if "shrinkage" in result.stage_ends:

@@ -6,20 +6,29 @@ from typing import Literal
 
 import numpy as np
 
-from beamparticle.config import ContactConfig, FailureConfig, LatticeConfig, MaterialConfig
+from beamparticle.config import (
+    ContactConfig,
+    FailureConfig,
+    LatticeConfig,
+    MaterialConfig,
+    check_failure_law,
+)
 from beamparticle.geometry.specimen import Specimen
 from beamparticle.io.fracture_figures import plot_force_displacement
 from beamparticle.io.lattice_figures import plot_deformed
 from beamparticle.lattice.calibration import BeamProperties, CalibrationTable, calibrate
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
+from beamparticle.lattice.laws import LAWS, FailureLaw
 from beamparticle.lattice.model import Lattice, build_lattice
-from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.stages import FractureResult
 from beamparticle.sections import with_updates
 
 #: quick runs of the lattice studies: cells this many times larger
 QUICK_CELLS = 2.0
+
+#: the failure laws a lattice study can use unless it says otherwise
+FAILURE_LAWS = tuple(LAWS)
 
 #: what a fracture run writes: everything, or its tables only (see `write_fracture_run`)
 OutputFiles = Literal["all", "tables"]
@@ -29,7 +38,8 @@ __all__ = [
     "QUICK_CELLS",
     "lattice_for_study",
     "criterion_from_config",
-    "softening_from_config",
+    "failure_law_from_config",
+    "FAILURE_LAWS",
     "contact_law_from_config",
     "curve_summary",
     "write_fracture_run",
@@ -103,11 +113,17 @@ def criterion_from_config(
     return criterion.with_scatter(n_beams, failure.threshold_weibull_modulus, rng=rng)
 
 
-def softening_from_config(failure: FailureConfig) -> SawtoothSoftening | None:
-    """Return the saw-tooth softening of `failure`, or None for brittle beams."""
-    if failure.law == "brittle":
-        return None
-    return SawtoothSoftening(failure.fracture_energy, failure.teeth)
+def failure_law_from_config(
+    failure: FailureConfig, *, study: str, usable: tuple[str, ...] = FAILURE_LAWS
+) -> FailureLaw:
+    """Return the failure law of `failure` for the study `study`, which can use the laws
+    named `usable`; raise naming ``failure.law`` for another.
+
+    Every lattice study builds its law here (its fracture energy is checked against the
+    lattice when the solver is built: :meth:`~beamparticle.lattice.laws.FailureLaw.on`).
+    """
+    check_failure_law(failure, study=study, usable=usable)
+    return failure.to_law()
 
 
 def contact_law_from_config(contact: ContactConfig) -> ContactLaw:
@@ -118,25 +134,12 @@ def contact_law_from_config(contact: ContactConfig) -> ContactLaw:
     )
 
 
-def _softening_summary(result: FractureResult, rows: np.ndarray) -> dict:
-    """The energy dissipated by each mechanism (J, totals of the run) and the teeth of
-    the stage's `rows`, when beams soften (none for brittle beams)."""
-    soften = result.kind == "soften"
-    if not soften.any():
-        return {}
-    removal = result.released_energy[-1] - result.softening_released_energy
-    return {
-        "n_soften_events": int(np.count_nonzero(soften & rows)),
-        "dissipated_energy_in_beams_J": result.beam_dissipated_energy,
-        "dissipated_energy_softening_J": result.softening_released_energy,
-        "dissipated_energy_removal_J": removal - result.contact_released_energy,
-        "dissipated_energy_contact_switches_J": result.contact_released_energy,
-        "dissipated_energy_friction_J": float(result.friction_dissipation[-1]),
-    }
-
-
-def curve_summary(result: FractureResult, stage: str) -> dict:
-    """Return the peak force, the displacement at the peak and event counts of `stage`.
+def curve_summary(
+    result: FractureResult, stage: str, *, failure_law: FailureLaw | None = None
+) -> dict:
+    """Return the peak force, the displacement at the peak and event counts of `stage`,
+    with what the `failure_law` of the run says of it (its
+    :meth:`~beamparticle.lattice.laws.FailureLaw.summary`; None: nothing).
 
     The peak is the largest force of the stable events (not the states an avalanche
     passes through, see :class:`~beamparticle.lattice.stages.Event`).
@@ -157,7 +160,7 @@ def curve_summary(result: FractureResult, stage: str) -> dict:
         "n_curve_points": int(np.count_nonzero(rows)),
         "energy_balance_error": result.energy_balance_error,
         "released_energy_at_contact_switches_J": result.contact_released_energy,
-        **_softening_summary(result, every),
+        **({} if failure_law is None else failure_law.summary(result, every)),
         "stop_reason": str(result.stop_reason),
         "stop_detail": result.stop_detail,
         "contact_holds": result.contact_holds,

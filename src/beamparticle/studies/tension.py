@@ -26,9 +26,9 @@ from beamparticle.studies.common import (
     contact_law_from_config,
     criterion_from_config,
     curve_summary,
+    failure_law_from_config,
     lattice_for_study,
     quick_cells,
-    softening_from_config,
     write_fracture_run,
 )
 from beamparticle.studies.sizes import lattice_size
@@ -65,11 +65,12 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
         config.specimen.to_specimen(), config.lattice, config.material, rng=rng, progress=progress
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
+    failure_law = failure_law_from_config(config.failure, study=config.study)
     solver = FractureSolver(
         lattice,
         criterion,
         contact_law_from_config(config.contact),
-        softening=softening_from_config(config.failure),
+        failure_law=failure_law,
         options=FractureOptions(
             backend=config.solver.backend, max_events=config.loading.max_events
         ),
@@ -90,7 +91,7 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
         xlabel="elongation (mm)",
     )
     position, width, coverage = crack_band(lattice, result)
-    summary = curve_summary(result, "tension")
+    summary = curve_summary(result, "tension", failure_law=failure_law)
     area = config.specimen.height * config.specimen.thickness
     removed = ~result.intact
     crack = crack_geometry(lattice, removed, config.specimen.height)
@@ -112,10 +113,10 @@ def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
             "inertia_factor": properties.inertia_factor,
         }
     )
-    if config.failure.law == "sawtooth":
+    if failure_law.fracture_energy is not None:
         # the energy the beams dissipated over G_F times the section the crack cuts: the
         # tortuosity factor of the energy (crack_facets_over_section that of the geometry)
-        section = config.failure.fracture_energy * area
+        section = failure_law.fracture_energy * area
         summary["dissipation_over_gf_section"] = result.beam_dissipated_energy / section
         # where it lies: in the beams removed (the crack) and in those that only softened
         each = result.beam_dissipated_each

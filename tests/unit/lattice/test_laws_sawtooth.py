@@ -1,4 +1,5 @@
-"""Saw-tooth softening: the teeth, and one beam pulled to failure through its teeth."""
+"""The saw-tooth law: the teeth, the per-beam state, and one beam pulled to failure
+through its teeth."""
 
 import numpy as np
 import pytest
@@ -7,8 +8,8 @@ from beamparticle.errors import InputError
 from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
 from beamparticle.lattice.fracture import FractureSolver
+from beamparticle.lattice.laws import REMOVAL, SawtoothLaw
 from beamparticle.lattice.model import dof
-from beamparticle.lattice.softening import SawtoothSoftening
 from beamparticle.lattice.springs import Foundation
 from beamparticle.lattice.stages import Stage
 from tests.fracture_helpers import square_grid_lattice
@@ -17,7 +18,7 @@ EPS_CR, THETA_CR, G_F = 1.2e-4, 2e-3, 100.0
 
 
 def test_teeth_start_intact_and_step_down_the_envelope():
-    teeth = SawtoothSoftening(G_F, teeth=10).teeth_of(30e9, [0.001, 0.002, 0.004], EPS_CR)
+    teeth = SawtoothLaw(G_F, teeth=10).teeth_of(30e9, [0.001, 0.002, 0.004], EPS_CR)
     x, r = teeth.threshold_ratio, teeth.stiffness_ratio
     np.testing.assert_array_equal(r[:, 0], 1.0)
     np.testing.assert_array_equal(x[:, 0], 1.0)
@@ -35,7 +36,7 @@ def test_teeth_start_intact_and_step_down_the_envelope():
 def test_each_tooth_divides_the_stiffness_by_one_factor_down_to_a_last_stress_of_ft_over_n(n):
     """The teeth of sequentially linear analysis: r_k = a^-k, the same ripple 1 - 1/a
     after every tooth but the last, which ends on the envelope at f_t / n."""
-    teeth = SawtoothSoftening(G_F, teeth=n).teeth_of(34e9, [0.002, 0.004], EPS_CR)
+    teeth = SawtoothLaw(G_F, teeth=n).teeth_of(34e9, [0.002, 0.004], EPS_CR)
     r, x = teeth.stiffness_ratio, teeth.threshold_ratio
     factor = r[:, :-1] / r[:, 1:]
     np.testing.assert_allclose(factor, np.broadcast_to(factor[:, :1], factor.shape), rtol=1e-12)
@@ -52,16 +53,16 @@ def test_each_tooth_divides_the_stiffness_by_one_factor_down_to_a_last_stress_of
 def test_a_beam_too_long_for_its_fracture_energy_is_refused():
     # E eps^2 l / 2 = 30e9 * 1.44e-8 * 1 / 2 = 216 J/m^2 > 100
     with pytest.raises(InputError, match="1 m long stores 2.16 times 100 N/m"):
-        SawtoothSoftening(G_F).teeth_of(30e9, [1.0], EPS_CR)
+        SawtoothLaw(G_F).teeth_of(30e9, [1.0], EPS_CR)
     with pytest.raises(ValueError, match="teeth must be at least 2"):
-        SawtoothSoftening(G_F, teeth=1)
+        SawtoothLaw(G_F, teeth=1)
 
 
 def pulled_beam(teeth: int):
     """Two square cells, one beam, pulled along its axis well past its failure."""
     lattice = square_grid_lattice(2, 1, 0.002)
     assert lattice.n_beams == 1
-    softening = SawtoothSoftening(G_F, teeth=teeth)
+    softening = SawtoothLaw(G_F, teeth=teeth)
     table = softening.teeth_of(lattice.beam_modulus, lattice.beam_length, EPS_CR)
     end = 1.2 * table.ultimate_strain_ratio[0] * EPS_CR * float(lattice.beam_length[0])
     # the far cell free to turn, on a soft rotational spring that holds it once apart
@@ -77,7 +78,7 @@ def pulled_beam(teeth: int):
         FailureCriterion(EPS_CR, THETA_CR),
         ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12),
         foundation=Foundation(dof([1], "theta"), 1e-6),
-        softening=softening,
+        failure_law=softening,
     )
     return lattice, table, solver.run([stage])
 
@@ -130,3 +131,49 @@ def test_events_split_the_released_energy_by_mechanism():
     assert result.released_softening[-1] == result.released_softening[soften[-1] + 1]
     # released energy grows tooth by tooth
     assert np.all(np.diff(result.released_softening[soften]) > 0)
+
+
+def test_a_beam_steps_through_its_teeth_and_is_removed_at_the_last():
+    lattice = square_grid_lattice(3, 2, 0.002)
+    beams = SawtoothLaw(G_F, teeth=4).on(lattice, FailureCriterion(EPS_CR, THETA_CR))
+    beams.start_stage(1.0)
+    x, r = beams.teeth.threshold_ratio[0], beams.teeth.stiffness_ratio[0]
+    kinds = []
+    for k in range(4):
+        # the thresholds of the next event: those of the beam's tooth
+        assert beams.criterion.critical_strain[0] == pytest.approx(x[k] * EPS_CR, rel=1e-14)
+        assert beams.criterion.critical_rotation[0] == pytest.approx(x[k] * THETA_CR, rel=1e-14)
+        event = beams.next_event(0)
+        kinds.append(event.kind)
+        if k < 3:
+            assert event.stiffness_ratio == r[k + 1] / r[k]
+            before = beams.state()
+        else:
+            assert event == REMOVAL
+        beams.advance(0, event)
+    assert kinds == ["soften", "soften", "soften", "break"]
+    assert list(beams.tooth[:1]) == [3] and not beams.tooth[1:].any()
+    # the other beams keep their first thresholds
+    np.testing.assert_array_equal(beams.criterion.critical_strain[1:], EPS_CR)
+    # a stage scales every beam's thresholds at its tooth; a state is a copy
+    beams.start_stage(2.0)
+    assert beams.criterion.critical_strain[0] == pytest.approx(2 * x[3] * EPS_CR, rel=1e-14)
+    np.testing.assert_array_equal(beams.criterion.critical_strain[1:], 2 * EPS_CR)
+    assert before[0] == 2
+    # the index of a state uses the teeth of that state: a beam at tooth 3's threshold
+    deformation = np.zeros(3 * lattice.n_beams)
+    deformation[0::3] = x[3] * EPS_CR * lattice.beam_length
+    assert beams.failure_index(deformation)[0] == pytest.approx(0.25, rel=1e-12)
+    assert beams.failure_index(deformation, before)[0] == pytest.approx(
+        0.25 * (x[3] / x[2]) ** 2, rel=1e-12
+    )
+
+
+def test_the_summary_splits_the_energy_when_beams_soften():
+    _, _, result = pulled_beam(10)
+    law = SawtoothLaw(G_F, teeth=10)
+    summary = law.summary(result, result.stage == "tension")
+    assert summary["n_soften_events"] == 9
+    assert summary["dissipated_energy_softening_J"] == result.softening_released_energy > 0
+    assert summary["dissipated_energy_in_beams_J"] == result.beam_dissipated_energy
+    assert law.fracture_energy == G_F and law.name == "sawtooth"

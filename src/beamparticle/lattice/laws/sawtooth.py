@@ -1,8 +1,9 @@
-"""Saw-tooth softening of lattice beams: the fracture energy as a parameter.
+"""Saw-tooth softening of lattice beams (``[failure] law = "sawtooth"``): the fracture
+energy as a parameter.
 
-A brittle beam (the default) breaks at once when its failure index reaches 1. With
-:class:`SawtoothSoftening` a beam instead loses its stiffness in ``teeth`` steps, as
-in sequentially linear analysis (Rots, Belletti and Invernizzi 2008, Eng. Fract. Mech.
+A brittle beam (the default, :mod:`.brittle`) breaks at once when its failure index
+reaches 1. With :class:`SawtoothLaw` a beam instead loses its stiffness in ``teeth``
+steps, as in sequentially linear analysis (Rots, Belletti and Invernizzi 2008, Eng. Fract. Mech.
 75; the low-rank form of Pari, Swart and Hendriks 2020 is what the event-driven solver's
 factor updates already do): tooth ``k`` (``k = 0 .. n - 1``) has the stiffness
 ``r_k k_0`` (all three modes) and the thresholds ``x_k eps_cr`` and ``x_k theta_cr``;
@@ -48,12 +49,16 @@ specimen tests report the energy dissipated as it is.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
 from beamparticle.errors import InputError
+from beamparticle.lattice.beam import strain_and_rotation
+from beamparticle.lattice.failure import FailureCriterion
+from beamparticle.lattice.laws.base import REMOVAL, BeamEvent
 
-__all__ = ["SawtoothSoftening", "Teeth"]
+__all__ = ["SawtoothLaw", "SawtoothBeams", "Teeth"]
 
 
 @dataclass(frozen=True)
@@ -109,7 +114,7 @@ def _dissipation(ultimate: np.ndarray, teeth: int) -> np.ndarray:
 
 
 @dataclass(frozen=True)
-class SawtoothSoftening:
+class SawtoothLaw:
     """Saw-tooth softening with the fracture energy `fracture_energy` (J/m^2 = N/m).
 
     Attributes
@@ -120,6 +125,8 @@ class SawtoothSoftening:
         The number of stiffness reductions per beam, the last removing the beam (at
         least 2).
     """
+
+    name: ClassVar[str] = "sawtooth"
 
     fracture_energy: float
     teeth: int = 10
@@ -138,7 +145,7 @@ class SawtoothSoftening:
         naming the longest beam if a beam cannot dissipate
         ``G_F`` (``G_F < E eps_cr^2 l / 2``).
 
-        >>> teeth = SawtoothSoftening(100.0, teeth=4).teeth_of(30e9, [0.002], 1e-4)
+        >>> teeth = SawtoothLaw(100.0, teeth=4).teeth_of(30e9, [0.002], 1e-4)
         >>> float(teeth.stiffness_ratio[0, 0]), teeth.count
         (1.0, 4)
         """
@@ -176,3 +183,97 @@ class SawtoothSoftening:
         return Teeth(
             threshold_ratio=threshold, stiffness_ratio=stiffness, ultimate_strain_ratio=ultimate
         )
+
+    def on(self, lattice, criterion: FailureCriterion) -> SawtoothBeams:
+        """The softening beams of `lattice` under `criterion`, each at its first tooth.
+
+        Raises :class:`~beamparticle.errors.InputError` (key ``failure.fracture_energy``)
+        if a beam cannot dissipate ``G_F`` (:meth:`teeth_of`).
+        """
+        teeth = self.teeth_of(lattice.beam_modulus, lattice.beam_length, criterion.critical_strain)
+        return SawtoothBeams(lattice, teeth, criterion)
+
+    def summary(self, result, rows: np.ndarray) -> dict:
+        """The teeth of the event `rows` and the energy dissipated by mechanism (J,
+        totals of the run), when beams softened (nothing otherwise)."""
+        soften = result.kind == "soften"
+        if not soften.any():
+            return {}
+        removal = result.released_energy[-1] - result.softening_released_energy
+        return {
+            "n_soften_events": int(np.count_nonzero(soften & rows)),
+            "dissipated_energy_in_beams_J": result.beam_dissipated_energy,
+            "dissipated_energy_softening_J": result.softening_released_energy,
+            "dissipated_energy_removal_J": removal - result.contact_released_energy,
+            "dissipated_energy_contact_switches_J": result.contact_released_energy,
+            "dissipated_energy_friction_J": float(result.friction_dissipation[-1]),
+        }
+
+
+class SawtoothBeams:
+    """The softening beams of a lattice: each beam's tooth and the thresholds of its
+    next event (those of its tooth, scaled by the stage's factor).
+
+    Attributes
+    ----------
+    teeth : Teeth
+        The teeth of every beam.
+    tooth : ndarray
+        (m,) the tooth each beam is at (``0 .. n - 1``).
+    criterion : FailureCriterion
+        The thresholds of each beam's next event, per beam.
+    """
+
+    def __init__(self, lattice, teeth: Teeth, criterion: FailureCriterion):
+        self.lattice = lattice
+        self.teeth = teeth
+        self.base = criterion
+        self.tooth = np.zeros(lattice.n_beams, dtype=np.int64)
+        self.threshold_factor = 1.0
+        self.criterion = self._at_teeth(self.tooth)
+
+    def _at_teeth(self, tooth: np.ndarray) -> FailureCriterion:
+        """The criterion with each beam's thresholds at its `tooth`, in this stage."""
+        base = self.base.scaled(self.threshold_factor)
+        ratio = self.teeth.threshold_ratio[np.arange(self.lattice.n_beams), tooth]
+        return FailureCriterion(
+            np.broadcast_to(base.critical_strain, ratio.shape) * ratio,
+            np.broadcast_to(base.critical_rotation, ratio.shape) * ratio,
+            base.strain_exponent,
+            base.rotation_exponent,
+        )
+
+    def start_stage(self, threshold_factor: float) -> None:
+        self.threshold_factor = threshold_factor
+        self.criterion = self._at_teeth(self.tooth)
+
+    def next_event(self, beam: int) -> BeamEvent:
+        """The next tooth (its stiffness over this one's), or the removal at the last."""
+        k = int(self.tooth[beam])
+        if k == self.teeth.count - 1:
+            return REMOVAL
+        stiffness = self.teeth.stiffness_ratio[beam]
+        return BeamEvent(float(stiffness[k + 1] / stiffness[k]))
+
+    def advance(self, beam: int, event: BeamEvent) -> None:
+        """Move `beam` to its next tooth: its thresholds grow to that tooth's."""
+        if event.removes:
+            return
+        k = int(self.tooth[beam])
+        self.tooth[beam] = k + 1
+        growth = self.teeth.threshold_ratio[beam, k + 1] / self.teeth.threshold_ratio[beam, k]
+        self.criterion.critical_strain[beam] *= growth
+        self.criterion.critical_rotation[beam] *= growth
+
+    def state(self) -> np.ndarray:
+        """A copy of each beam's tooth."""
+        return self.tooth.copy()
+
+    def failure_index(self, deformation: np.ndarray, state: object = None) -> np.ndarray:
+        """The failure index with the measures of the deformation (a softened beam's
+        forces depend on its tooth then) and the thresholds of the teeth of `state`."""
+        criterion = self._at_teeth(self.tooth if state is None else state)
+        strain, rotation = strain_and_rotation(
+            deformation.reshape(-1, 3), self.lattice.beam_length
+        )
+        return criterion.index(strain, rotation)
