@@ -288,10 +288,18 @@ def test_a_problem_beyond_the_limits_can_be_allowed_deliberately(tmp_path):
     assert "--max-cells" in result.stderr
 
 
-def test_a_fracture_energy_below_the_beams_elastic_energy_is_refused(tmp_path):
+SMALL_SKIN = 'study = "surface_cracking"\n[surface]\nwidth = 0.02\nheight = 0.02\n'
+TENSION = (EXAMPLES / "uniaxial_tension.toml").read_text()
+
+
+@pytest.mark.parametrize(
+    "text", [BENDING, TENSION, SMALL_SKIN], ids=["bending", "tension", "surface"]
+)
+def test_a_fracture_energy_below_the_beams_elastic_energy_is_refused(tmp_path, text):
     # known once the lattice is built: the longest beam stores more at its threshold
+    # (every study builds its law the same way: the surface study once ignored it)
     study = tmp_path / "tough.toml"
-    study.write_text(with_section(BENDING, "failure", 'law = "sawtooth"\nfracture_energy = 1e-6'))
+    study.write_text(with_section(text, "failure", 'law = "sawtooth"\nfracture_energy = 1e-6'))
     out = tmp_path / "a" / "run"
     result = beamparticle("run", study, "--quick", "--out", out)
     assert_clean_failure(result, "failure.fracture_energy: a beam", out, progress_lines=True)

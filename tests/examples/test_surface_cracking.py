@@ -4,10 +4,12 @@ one line."""
 
 import csv
 import json
+import tomllib
 
 import numpy as np
 import pytest
 
+from beamparticle.drying import simulate_drying
 from beamparticle.io.tables import read_csv
 from beamparticle.study import parse_study, run_study
 from tests.cli_helpers import EXAMPLES, beamparticle, beamparticle_in_process
@@ -103,6 +105,44 @@ def test_a_skin_that_shrinks_enough_cracks_into_cells_measured_like_a_photograph
     strain = np.array([float(r["relative_strain"]) for r in rows])
     near_onset = times[np.argmax(strain <= 0.9 * results["far_field_onset_strain"])]
     assert results["first_break_time_s"] >= near_onset
+
+
+SMALL_SKIN = (
+    'study = "surface_cracking"\n'
+    "[surface]\nwidth = 0.02\nheight = 0.02\n"
+    "[drying]\nshrinkage_coefficient = 4e-3\nduration = 604800.0\n"
+    "[output]\ntimes = [604800.0]\nanalyze = 'final'\nks_samples = 0\n"
+)
+
+
+def test_a_sawtooth_skin_softens_its_beams_before_it_cracks(tmp_path):
+    """With ``law = "sawtooth"`` the skin's beams lose their stiffness tooth by tooth and
+    dissipate energy doing so: fewer of them are removed than brittle beams (the study
+    once ran brittle beams whatever the law)."""
+    dryings = []
+
+    def drying_once(section, config, *, progress=None):  # both runs dry the same section
+        if not dryings:
+            dryings.append(simulate_drying(section, config, progress=progress))
+        return dryings[0]
+
+    runs = {}
+    for law, lines in (("brittle", ""), ("sawtooth", 'law = "sawtooth"\nfracture_energy = 2.0\n')):
+        config = parse_study(tomllib.loads(SMALL_SKIN + "[failure]\n" + lines))
+        run_study(config, tmp_path / law, drying_solver=drying_once)
+        results = json.loads((tmp_path / law / "summary.json").read_text())["results"]
+        runs[law] = (results, read_csv(tmp_path / law / "events.csv"))
+    (brittle, brittle_events), (sawtooth, events) = runs["brittle"], runs["sawtooth"]
+    assert "n_soften_events" not in brittle and not np.any(brittle_events["kind"] == "soften")
+    teeth = np.count_nonzero(events["kind"] == "soften")
+    assert sawtooth["n_soften_events"] == teeth > 100
+    assert sawtooth["dissipated_energy_softening_J"] > 0
+    assert sawtooth["dissipated_energy_in_beams_J"] > 0
+    # the tougher skin loses fewer beams, and breaks.csv lists its removals
+    assert 0 < sawtooth["n_broken_beams"] < brittle["n_broken_beams"]
+    breaks = read_csv(tmp_path / "sawtooth" / "breaks.csv")
+    assert len(breaks["beam"]) == np.count_nonzero(events["kind"] == "break")
+    assert sawtooth["energy_balance_error"] < 1e-9
 
 
 @pytest.mark.parametrize(

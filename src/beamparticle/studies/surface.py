@@ -29,10 +29,16 @@ The glue from the study file to the models (the physics is documented in
    directory, the full analysis (figures, its own ``summary.json``) in
    ``image_analysis/``, the rendered image ``rendered_cracks.png``,
    ``crack_openings.csv``, ``crack_pattern.png``, ``events.csv``, ``breaks.csv``
-   (time of each break) and the summary keys of ``analyze-image`` (Weibull shape and
-   scale with their intervals, KS test) beside the study's; the final statistics
-   also as ``drying_cracks_surface_*`` keys, which a campaign (``beamparticle
-   campaign``, one case per restraint) averages over its realizations.
+   (the time of each break, a beam removed) and the summary keys of ``analyze-image``
+   (Weibull shape and scale with their intervals, KS test) beside the study's; the final
+   statistics also as ``drying_cracks_surface_*`` keys, which a campaign
+   (``beamparticle campaign``, one case per restraint) averages over its realizations.
+
+The skin's beams follow ``[failure] law`` (:mod:`beamparticle.lattice.laws`): brittle
+by default; with ``"sawtooth"`` they soften tooth by tooth before they are removed (the
+crack patterns are those of the removed beams), and the summary gives the teeth
+(``n_soften_events``) and the energy dissipated by mechanism
+(``dissipated_energy_softening_J`` and the others).
 
 Under a uniform shrinkage a bonded skin deforms affinely far from its edges: which
 beam breaks first would be decided by round-off. The heterogeneity that makes the
@@ -95,6 +101,7 @@ from beamparticle.studies.common import (
     QUICK_CELLS,
     contact_law_from_config,
     criterion_from_config,
+    failure_law_from_config,
     lattice_for_study,
 )
 from beamparticle.studies.drying import QUICK_COARSENING
@@ -415,6 +422,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         patch, config.lattice, config.material, rng=rng, progress=progress
     )
     criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
+    failure_law = failure_law_from_config(config.failure, study=config.study)
     restraint, k = skin_restraint(config)
     if surface.drying_edges:  # a shrinkage that varies in the plane: stages of patterns
         field = InPlaneSkinShrinkage(history, edges["across_x"], edges["across_y"])
@@ -443,6 +451,7 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         contact_law_from_config(config.contact),
         restraint,
         loading,
+        failure_law=failure_law,
         options=FractureOptions(backend=config.solver.backend),
         progress=progress,
     )
@@ -546,6 +555,8 @@ def run(config: SurfaceStudyConfig, run_dir, *, progress, drying_solver=None) ->
         "n_broken_beams": int(np.count_nonzero(~result.intact)),
         "n_events": int(result.kind.size),
         "energy_balance_error": result.energy_balance_error,
+        # with softening beams: the teeth and the energy dissipated by mechanism
+        **failure_law.summary(result, np.ones(result.kind.size, dtype=bool)),
         "stop_reason": str(result.stop_reason),
         "stop_detail": result.stop_detail,
         "released_fragments": result.released_fragments,
