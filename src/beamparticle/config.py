@@ -168,12 +168,17 @@ class FailureConfig(Section):
         return BrittleLaw()
 
 
-def check_failure_law(failure: FailureConfig, *, study: str, usable: tuple[str, ...]) -> None:
+def check_failure_law(
+    failure: FailureConfig, *, study: str, usable: tuple[str, ...], why: str = ""
+) -> None:
     """Raise naming ``failure.law`` if the study `study` cannot use the law of `failure`
-    (it can use the laws `usable`)."""
+    (it can use the laws `usable`; `why` says why not the others)."""
     if failure.law not in usable:
         laws = " or ".join(repr(law) for law in usable)
-        raise invalid("failure.law", f"{laws}: the laws the study {study} can use", failure.law)
+        reason = f": {why}" if why else ""
+        raise invalid(
+            "failure.law", f"{laws} (the study {study} uses no other{reason})", failure.law
+        )
 
 
 class ContactConfig(Section):

@@ -1,8 +1,17 @@
 """examples/lattice_elastic.toml runs through the command line in quick mode."""
 
 import json
+import tomllib
+
+import numpy as np
+import pytest
 
 from beamparticle.io import read_csv
+from beamparticle.lattice.assembly import beam_response
+from beamparticle.lattice.failure import FailureCriterion
+from beamparticle.lattice.homogenization import uniaxial_elastic_test
+from beamparticle.studies.common import lattice_for_study, quick_cells
+from beamparticle.study import parse_study, run_study
 from tests.cli_helpers import EXAMPLES, beamparticle
 
 STUDY = EXAMPLES / "lattice_elastic.toml"
@@ -36,3 +45,42 @@ def test_seed_option_overrides_and_same_seed_same_result(tmp_path):
     assert runs[0]["seed"] == 3
     assert runs[0]["results"]["young_modulus"] == runs[1]["results"]["young_modulus"]
     assert runs[0]["results"]["young_modulus"] != runs[2]["results"]["young_modulus"]
+
+
+def test_a_failure_section_checks_the_tests_against_its_criterion(tmp_path):
+    """With ``[failure]`` the summary gives each test's largest failure index (that of
+    the beams' strain and rotation in the test), and the constants stay the same."""
+    text = STUDY.read_text()
+    runs = {}
+    for name, extra in (("plain", ""), ("checked", "\n[failure]\ncritical_strain = 2e-4\n")):
+        config = parse_study(tomllib.loads(text + extra))
+        runs[name] = run_study(config, tmp_path / name, quick=True).summary["results"]
+        lattice = lattice_for_study(
+            config.specimen.to_specimen(),
+            quick_cells(config).lattice,
+            config.material,
+            rng=np.random.default_rng(config.seed),
+        )[0]
+    plain, checked = runs["plain"], runs["checked"]
+    assert "max_failure_index_x" not in plain
+    for key in ("young_modulus", "poisson_ratio", "anisotropy"):
+        assert checked[key] == plain[key]
+    criterion = FailureCriterion(2e-4, 2e-3)
+    for axis in "xy":
+        test = uniaxial_elastic_test(lattice, axis, strain=1e-4)
+        response = beam_response(lattice, test.solution.displacement)
+        expected = criterion.index(response.mechanical_strain, response.rotation).max()
+        assert checked[f"max_failure_index_{axis}"] == pytest.approx(expected, rel=1e-9)
+        assert 0.25 < checked[f"max_failure_index_{axis}"] < 1
+
+
+def test_a_law_that_softens_is_refused_naming_the_key(tmp_path):
+    study = tmp_path / "softening.toml"
+    study.write_text(
+        STUDY.read_text() + '\n[failure]\nlaw = "sawtooth"\nfracture_energy = 100.0\n'
+    )
+    result = beamparticle("run", study, "--quick", "--out", tmp_path / "out")
+    assert result.returncode == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1 and "failure.law: expected 'brittle'" in lines[0], result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "out").exists()

@@ -114,15 +114,15 @@ def criterion_from_config(
 
 
 def failure_law_from_config(
-    failure: FailureConfig, *, study: str, usable: tuple[str, ...] = FAILURE_LAWS
+    failure: FailureConfig, *, study: str, usable: tuple[str, ...] = FAILURE_LAWS, why: str = ""
 ) -> FailureLaw:
     """Return the failure law of `failure` for the study `study`, which can use the laws
-    named `usable`; raise naming ``failure.law`` for another.
+    named `usable` (`why`: why not the others); raise naming ``failure.law`` for another.
 
     Every lattice study builds its law here (its fracture energy is checked against the
-    lattice when the solver is built: :meth:`~beamparticle.lattice.laws.FailureLaw.on`).
+    lattice when the law is put on it: :meth:`~beamparticle.lattice.laws.FailureLaw.on`).
     """
-    check_failure_law(failure, study=study, usable=usable)
+    check_failure_law(failure, study=study, usable=usable, why=why)
     return failure.to_law()
 
 

@@ -4,31 +4,49 @@ A specimen (default 0.1 x 0.1 m) is pulled along x and along y; the study report
 Young's modulus and Poisson ratio (means over the two directions) and the anisotropy
 ``|E_x - E_y| / mean(E)``. Beam properties are calibrated from ``[material]`` unless
 ``[lattice] beam_modulus`` and ``inertia_factor`` are given.
+
+A ``[failure]`` section (that of a fracture study, say) is the criterion the tests are
+checked against: the summary then gives the largest failure index of the beams in each
+test (``max_failure_index_x``, ``_y``; below 1, no beam of the lattice would have broken
+at the test's strain, so the constants are those of the lattice as it is loaded). Its
+law must be ``"brittle"``: the tests are linear, so a law that softens beams would be
+ignored (refused, naming ``failure.law``).
 """
 
 from __future__ import annotations
 
 import numpy as np
-from pydantic import Field
+from pydantic import Field, model_validator
 
 from beamparticle.config import (
+    FailureConfig,
     LatticeConfig,
     MaterialConfig,
     Section,
     SolverConfig,
     SpecimenConfig,
     StudyConfig,
+    check_failure_law,
 )
 from beamparticle.io import write_csv
 from beamparticle.io.lattice_figures import plot_deformed, plot_mesh
 from beamparticle.io.vtu import write_lattice_vtu
 from beamparticle.lattice.assembly import beam_response
 from beamparticle.lattice.homogenization import uniaxial_elastic_test
-from beamparticle.studies.common import lattice_for_study, quick_cells
+from beamparticle.studies.common import (
+    criterion_from_config,
+    failure_law_from_config,
+    lattice_for_study,
+    quick_cells,
+)
 from beamparticle.studies.sizes import lattice_size
 from beamparticle.study import Study
 
 __all__ = ["ElasticStudyConfig", "STUDY", "run"]
+
+#: the failure laws the study uses (its tests are linear), and why no other
+FAILURE_LAWS = ("brittle",)
+WHY = "its tests are linear, no beam breaks or softens in them"
 
 
 class ElasticTestConfig(Section):
@@ -44,19 +62,31 @@ class ElasticStudyConfig(StudyConfig):
     lattice: LatticeConfig = Field(default_factory=LatticeConfig)
     material: MaterialConfig = Field(default_factory=MaterialConfig)
     test: ElasticTestConfig = Field(default_factory=ElasticTestConfig)
+    failure: FailureConfig | None = None
     solver: SolverConfig = Field(default_factory=SolverConfig)
+
+    @model_validator(mode="after")
+    def _law_used(self) -> ElasticStudyConfig:
+        if self.failure is not None:
+            check_failure_law(self.failure, study=self.study, usable=FAILURE_LAWS, why=WHY)
+        return self
 
 
 def run(config: ElasticStudyConfig, run_dir, *, progress) -> dict:
     """Build the lattice, test it along x and y, write tables, VTU and figures."""
     cell_size = config.lattice.cell_size
     task = progress.start("lattice_elastic", total=4)
+    rng = np.random.default_rng(config.seed)
     lattice, properties = lattice_for_study(
-        config.specimen.to_specimen(),
-        config.lattice,
-        config.material,
-        rng=np.random.default_rng(config.seed),
+        config.specimen.to_specimen(), config.lattice, config.material, rng=rng
     )
+    beams = None  # the beams' failure law, if the tests are checked against it
+    if config.failure is not None:
+        criterion = criterion_from_config(config.failure, lattice.n_beams, rng=rng)
+        law = failure_law_from_config(
+            config.failure, study=config.study, usable=FAILURE_LAWS, why=WHY
+        )
+        beams = law.on(lattice, criterion)
     task.advance(cells=lattice.n_cells)
     tests = []
     for axis in "xy":
@@ -104,6 +134,12 @@ def run(config: ElasticStudyConfig, run_dir, *, progress) -> dict:
     moduli = np.array([t.young_modulus for t in tests])
     young = moduli.mean()
     poisson = np.mean([t.poisson_ratio for t in tests])
+    checked = {}
+    if beams is not None:  # the largest failure index of the beams in each test
+        for test in tests:
+            deformation = lattice.mode_operator @ test.solution.displacement
+            index = float(beams.failure_index(deformation).max())
+            checked[f"max_failure_index_{test.axis}"] = index
     return {
         "young_modulus": young,
         "poisson_ratio": poisson,
@@ -120,6 +156,7 @@ def run(config: ElasticStudyConfig, run_dir, *, progress) -> dict:
         "n_cells": lattice.n_cells,
         "n_beams": lattice.n_beams,
         "tessellation": lattice.report,
+        **checked,
     }
 
 
