@@ -147,3 +147,25 @@ def test_the_sawtooth_notched_beam_after_drying_waits_for_its_crack_opening(tmp_
     bending = events[events["stage"] == "bending"]
     assert bending["force_N"].min() > -1e-9 * results["peak_force_N"]
     assert results["energy_balance_error"] < 1e-8
+
+
+def test_a_beam_broken_through_whose_contacts_cycle_is_over_not_failed(tmp_path):
+    """Case 1, seed 6, at the values the reference study's campaign calibrates now: the
+    beam breaks through in an avalanche at its peak (3,713 N, 126 beams at one load),
+    then the contact states of its two halves cycle. That stopped as no_convergence, a
+    failed run for the report; with the halves no longer carrying the plate (0.016 of
+    the stiffness under it at the start) the test is over: no_load_path, on the same
+    curve."""
+    calibrated = {
+        "failure": {
+            "critical_strain": 0.00014958006248400594,
+            "critical_rotation": 0.002493001041400099,
+        },
+        "material": {"young_modulus": 34648547493.379364},
+    }
+    results, events = run(tmp_path, "three_point_bending.toml", 6, **calibrated)
+    assert results["stop_reason"] == StopReason.NO_LOAD_PATH
+    detail = results["stop_detail"]
+    assert "the contact states found no consistent set" in detail and "a cycle" in detail
+    assert detail.endswith("kept 0.016 of its stiffness there at the start: no load path is left")
+    assert results["peak_force_N"] == pytest.approx(3712.832, abs=1e-3)

@@ -38,6 +38,7 @@ from beamparticle.campaigns.drying_cache import compute_drying
 from beamparticle.campaigns.realization import (
     Realization,
     RealizationOutcome,
+    completed_outcome,
     is_complete,
     run_realization,
 )
@@ -174,8 +175,8 @@ class RealizationExecutor:
         outcomes: dict[str, RealizationOutcome] = {}
         pending = []
         for realization in realizations:
-            if is_complete(realization):
-                outcomes[realization.name] = RealizationOutcome(realization, "skipped")
+            if is_complete(realization):  # skipped, or failed if it stopped on a failure
+                outcomes[realization.name] = completed_outcome(realization)
             else:
                 pending.append(realization)
         with self._lock:  # batches may run side by side (one thread per calibrated model)

@@ -5,7 +5,12 @@ seed, run by :func:`run_realization` (a dask task) with
 :func:`beamparticle.study.run_study` into its own run directory, which appears whole or
 not at all. A realization is complete when its directory holds a ``summary.json`` whose
 config is the config it is planned with (:func:`is_complete`): that is how a resumed
-campaign knows what to skip.
+campaign knows what to skip. A run that raised has failed; so has one that ran but
+stopped before its end because its solver found no next state (a stop of
+:data:`FAILED_STOPS`, ``no_convergence``): its directory stays, for a look, but its
+figures are those of a truncated run, and it counts as failed (in ``failures.csv``, out
+of the means and the calibration), computed or read again on a resume
+(:func:`completed_outcome`).
 """
 
 from __future__ import annotations
@@ -21,15 +26,23 @@ from pydantic import BaseModel
 
 from beamparticle.campaigns.drying_cache import DryingInput, SharedDrying
 from beamparticle.campaigns.stage_cache import SharedStages
+from beamparticle.stopping import StopReason
 from beamparticle.study import get_study, run_study
 
 __all__ = [
     "Realization",
     "RealizationOutcome",
+    "FAILED_STOPS",
     "config_as_run",
     "is_complete",
+    "completed_outcome",
     "run_realization",
 ]
+
+#: the stops of a run that make it a failed realization: its solver found no next state
+#: before the run's end (a test whose specimen has broken through ends as
+#: ``no_load_path`` instead, over)
+FAILED_STOPS = (StopReason.NO_CONVERGENCE,)
 
 logger = logging.getLogger(__name__)
 
@@ -125,6 +138,23 @@ def is_complete(realization: Realization) -> bool:
     return True
 
 
+def _failed_stop(results: dict) -> str:
+    """The error of a run whose `results` (its summary's) say it stopped on a failure
+    (:data:`FAILED_STOPS`), else ``""``."""
+    reason = results.get("stop_reason")
+    if reason not in FAILED_STOPS:
+        return ""
+    return " ".join(f"stopped on {reason}: {results.get('stop_detail', '')}".split())
+
+
+def completed_outcome(realization: Realization) -> RealizationOutcome:
+    """The outcome of a complete realization (:func:`is_complete`): skipped, or failed if
+    its run stopped on a failure (:data:`FAILED_STOPS`)."""
+    summary = json.loads((realization.directory / "summary.json").read_text(encoding="utf-8"))
+    error = _failed_stop(summary.get("results", {}))
+    return RealizationOutcome(realization, "failed" if error else "skipped", error)
+
+
 def run_realization(realization: Realization, shared: Path, *_after) -> RealizationOutcome:
     """Run `realization` (a dask task) and return its outcome; never raises.
 
@@ -145,7 +175,7 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
     stages = SharedStages(Path(shared)) if realization.shares_stages else None
     try:
         with threadpool_limits(limits=1):
-            run_study(
+            outcome = run_study(
                 realization.config,
                 realization.directory,
                 quick=realization.quick,
@@ -158,4 +188,8 @@ def run_realization(realization: Realization, shared: Path, *_after) -> Realizat
         return RealizationOutcome(
             realization, "failed", message, seconds=time.perf_counter() - started
         )
-    return RealizationOutcome(realization, "computed", seconds=time.perf_counter() - started)
+    seconds = time.perf_counter() - started
+    error = _failed_stop(outcome.summary["results"])
+    if error:  # it ran, but stopped before its end: a failed realization
+        return RealizationOutcome(realization, "failed", error, seconds=seconds)
+    return RealizationOutcome(realization, "computed", seconds=seconds)

@@ -68,6 +68,7 @@ from beamparticle.lattice.stop_rules import (
     Peak,
     force_fraction_end,
     stop_on_free_motion,
+    stop_without_convergence,
 )
 from beamparticle.progress import NullProgress, Progress
 from beamparticle.stopping import StopReason
@@ -390,6 +391,22 @@ class FractureSolver:
             *stop_on_free_motion(stage, self._peak, last, broke_here=broke_here, error=error)
         )
 
+    def _stop_without_convergence(self, why: str) -> bool:
+        """Stop where no next state is found (`why`): over if the specimen has broken
+        through, else failed
+        (:func:`~beamparticle.lattice.stop_rules.stop_without_convergence`)."""
+        stage = self._stage
+        return self._stop(
+            *stop_without_convergence(
+                stage,
+                self._peak,
+                broke_here=bool(self.broken_stage) and self.broken_stage[-1] == stage.name,
+                path_start=self._load_path_watch.start,
+                path_stiffness=self._load_path,
+                why=why,
+            )
+        )
+
     def _start_stage(self, stage: Stage) -> State:
         """Relax, cut, connect and factorise for `stage`; return its first solution."""
         network = self.network
@@ -588,10 +605,9 @@ class FractureSolver:
                                 f" (they came back to the same states {_CYCLE_RETURNS} "
                                 "times, the same points held: a cycle)"
                             )
-                        return self._stop(
-                            StopReason.NO_CONVERGENCE,
+                        return self._stop_without_convergence(
                             f"the contact states found no consistent set at load {lam:.6g}"
-                            + detail,
+                            + detail
                         )
                     outside_cascade = self._pending_release is None
                     if outside_cascade:
@@ -647,9 +663,8 @@ class FractureSolver:
                 lam_next, kind = self._next_event(state, lam)
                 stalled = stalled + 1 if lam_next <= lam else 0
                 if stalled > 1000:
-                    return self._stop(
-                        StopReason.NO_CONVERGENCE,
-                        f"1000 events in a row at load {lam:.6g} without progress",
+                    return self._stop_without_convergence(
+                        f"1000 events in a row at load {lam:.6g} without progress"
                     )
                 self._integrate(state, lam, lam_next)
                 lam = lam_next

@@ -13,6 +13,9 @@ from its event loop:
   unloads the plate therefore does not end a test whose beam can still carry load.
 * :func:`stop_on_free_motion`: the stop reason and its sentence when a part too large
   to release can move freely (:mod:`beamparticle.lattice.free_parts`).
+* :func:`stop_without_convergence`: the same when the solver finds no next state (the
+  contact states cycle): a test whose specimen has broken through is over
+  (``no_load_path``); any other run has failed (``no_convergence``).
 """
 
 from __future__ import annotations
@@ -26,7 +29,13 @@ from beamparticle.lattice.load_path import load_path_stiffness
 from beamparticle.lattice.mechanisms import NoLoadPathError
 from beamparticle.stopping import StopReason
 
-__all__ = ["Peak", "LoadPathWatch", "force_fraction_end", "stop_on_free_motion"]
+__all__ = [
+    "Peak",
+    "LoadPathWatch",
+    "force_fraction_end",
+    "stop_on_free_motion",
+    "stop_without_convergence",
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -154,3 +163,43 @@ def stop_on_free_motion(
     ):
         return StopReason.NO_LOAD_PATH, f"{peak.said()}, {error}"
     return StopReason.MECHANISM, f"in stage {stage.name}: {error}"
+
+
+def stop_without_convergence(
+    stage,
+    peak: Peak,
+    *,
+    broke_here: bool,
+    path_start: float | None,
+    path_stiffness: Callable[[], float],
+    why: str,
+) -> tuple[StopReason, str]:
+    """The stop reason and its detail when the solver finds no next state (`why` says
+    which: the contact states that found no consistent set).
+
+    A loading test that stops on its force, that broke beams (`broke_here`) and had a
+    peak, whose specimen under the loading plate, the plate taken away, has kept no
+    more than ``stop_force_fraction`` of its stiffness there at the start of the stage
+    (`path_start`; `path_stiffness()` now, asked for only then) has broken through: no
+    load path is left, and the test is over (``no_load_path``, as
+    :func:`force_fraction_end` would end it), whatever the contact states of its loose
+    halves do. Any other run stops before its end, failed (``no_convergence``).
+    """
+    fraction = stage.stop_force_fraction
+    if (
+        fraction
+        and stage.load_body is not None
+        and stage.eigen_rate == 0  # a loading test: not the shrinkage, nor the weight
+        and stage.body_rate == 0
+        and path_start
+        and peak.force > 0
+        and broke_here
+    ):
+        stiffness = path_stiffness()
+        if stiffness <= fraction * path_start:
+            kept = stiffness / path_start
+            return StopReason.NO_LOAD_PATH, (
+                f"{peak.said()}, {why}; under the loading plate the specimen kept {kept:.2g} "
+                "of its stiffness there at the start: no load path is left"
+            )
+    return StopReason.NO_CONVERGENCE, why

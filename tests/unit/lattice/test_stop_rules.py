@@ -1,4 +1,5 @@
-"""When a loading test is over: the force-fraction rule and the stop on a free motion."""
+"""When a loading test is over: the force-fraction rule, the stop on a free motion and
+the stop where no next state is found."""
 
 import dataclasses
 
@@ -8,7 +9,12 @@ import pytest
 from beamparticle.lattice.backends import SingularMatrixError
 from beamparticle.lattice.mechanisms import NoLoadPathError
 from beamparticle.lattice.stages import Event, Stage
-from beamparticle.lattice.stop_rules import Peak, force_fraction_end, stop_on_free_motion
+from beamparticle.lattice.stop_rules import (
+    Peak,
+    force_fraction_end,
+    stop_on_free_motion,
+    stop_without_convergence,
+)
 from beamparticle.stopping import StopReason
 
 #: a loading test that stops below 0.1 of its peak, from 1.5 times the peak's load on
@@ -116,3 +122,53 @@ def test_other_free_motions_are_mechanisms(stage, broke_here, error):
     )
     assert reason == StopReason.MECHANISM
     assert detail == f"in stage bending: {error}"
+
+
+LOADING = dataclasses.replace(TEST, load_body=2)  # a bending test, its plate body 2
+CYCLE = "the contact states found no consistent set at load 0.0001 (a cycle)"
+
+
+def unconverged(*, stiffness, stage=LOADING, broke_here=True, path_start=1e7, peak=PEAK):
+    asked = []
+
+    def path():
+        asked.append(True)
+        return stiffness
+
+    stop = stop_without_convergence(
+        stage,
+        peak,
+        broke_here=broke_here,
+        path_start=path_start,
+        path_stiffness=path,
+        why=CYCLE,
+    )
+    return stop, bool(asked)
+
+
+def test_a_test_that_finds_no_next_state_after_breaking_through_is_over():
+    # the specimen under the plate kept 0.016 of its stiffness: no load path is left
+    (reason, detail), asked = unconverged(stiffness=1.6e5)
+    assert asked and reason == StopReason.NO_LOAD_PATH
+    assert detail == (
+        f"past the peak (1000 N at load 0.0001), {CYCLE}; under the loading plate the "
+        "specimen kept 0.016 of its stiffness there at the start: no load path is left"
+    )
+
+
+@pytest.mark.parametrize(
+    "case, changes, measured",
+    [
+        ("the beam under the plate still carries it", {"stiffness": 2e6}, True),
+        ("no break in the stage", {"broke_here": False}, False),
+        ("no peak yet", {"peak": Peak()}, False),
+        ("no load path measured at the start", {"path_start": None}, False),
+        ("the shrinkage stage", {"stage": dataclasses.replace(LOADING, eigen_rate=1.0)}, False),
+        ("the weight laid on", {"stage": dataclasses.replace(LOADING, body_rate=1.0)}, False),
+        ("no loading plate", {"stage": TEST}, False),
+    ],
+)
+def test_any_other_run_that_finds_no_next_state_has_failed(case, changes, measured):
+    (reason, detail), asked = unconverged(**{"stiffness": 0.0, **changes})
+    assert (reason, detail) == (StopReason.NO_CONVERGENCE, CYCLE), case
+    assert asked == measured, case
