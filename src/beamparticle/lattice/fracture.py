@@ -7,19 +7,23 @@ the load parameter (:mod:`beamparticle.lattice.stage_system`), so the solver
 
 1. makes the contact states consistent at the current load
    (:func:`~beamparticle.lattice.active_set.contact_changes`);
-2. breaks the most critical beam while any has ``P >= 1``, one per event, at the same
-   load (the force drops at constant load parameter);
+2. while any beam has ``P >= 1``, applies the event of the most critical one, one per
+   event, at the same load (the force drops at constant load parameter): a break, or a
+   tooth of a softening law, as the beams' failure law says
+   (:mod:`beamparticle.lattice.laws`, whose per-beam state holds each beam's
+   thresholds);
 3. otherwise finds the next event: a beam reaching ``P = 1``, a contact point opening,
    closing or starting to slip, or a limit of the stage; integrates the energies exactly
    over the affine segment; and records one point per event.
 
-Each break or contact change is a rank-1 to rank-3 change of the stiffness, applied to
-the factorisation. A singular system means something can move freely: the motion is
-found (:mod:`beamparticle.lattice.mechanisms`); a small loose fragment is released
-(held in place, its contacts removed) and the run goes on; a larger one stops the run
-cleanly with the results so far, and ``stop_detail`` says what could move and where
-(:mod:`beamparticle.lattice.free_parts`). When a test is over by its force, or by a
-free motion, is decided in :mod:`beamparticle.lattice.stop_rules`.
+Each break, tooth or contact change is a rank-1 to rank-3 change of the stiffness,
+applied to the factorisation. A singular system means something can move freely: the
+motion is found (:mod:`beamparticle.lattice.mechanisms`); a small loose fragment is
+released (held in place, its contacts removed) and the run goes on; a larger one stops
+the run cleanly with the results so far, and ``stop_detail`` says what could move and
+where (:mod:`beamparticle.lattice.free_parts`). When a test is over by its force, or by a
+free motion, or by contact states that find no consistent set once the specimen has
+broken through, is decided in :mod:`beamparticle.lattice.stop_rules`.
 
 Energy bookkeeping: ``W_ext + W_eig = E_stored + E_released + D_friction + D_creep``
 where ``W_ext`` is the work of the prescribed displacements and applied forces,

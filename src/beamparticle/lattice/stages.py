@@ -263,10 +263,12 @@ class FractureResult:
     contact_released_energy: float = 0.0
     #: the part of the released energy (J) given up at the teeth of softening beams
     softening_released_energy: float = 0.0
-    #: the energy (J) softening and breaking beams gave up themselves (with saw-tooth
-    #: softening; the rest of the released energy is redistribution at fixed loads)
+    #: the energy (J) softening and breaking beams gave up themselves, their elastic
+    #: energy at a break, its part a tooth takes (:meth:`BeamEvent.dissipated
+    #: <beamparticle.lattice.laws.BeamEvent.dissipated>`); the rest of the released
+    #: energy is redistribution at fixed loads
     beam_dissipated_energy: float = 0.0
-    #: (m,) the part of it each beam gave up (J; zeros for brittle beams)
+    #: (m,) the part of it each beam gave up (J)
     beam_dissipated_each: np.ndarray = field(default_factory=lambda: np.zeros(0))
 
     @property
