@@ -151,7 +151,7 @@ def test_the_sawtooth_notched_beam_after_drying_waits_for_its_crack_opening(tmp_
 
 def test_a_beam_broken_through_whose_contacts_cycle_is_over_not_failed(tmp_path):
     """Case 1, seed 6, at the values the reference study's campaign calibrates now: the
-    beam breaks through in an avalanche at its peak (3,713 N, 126 beams at one load),
+    beam breaks through in an avalanche at its peak (3,713 N, 124 breaks at its load),
     then the contact states of its two halves cycle. That stopped as no_convergence, a
     failed run for the report; with the halves no longer carrying the plate (0.016 of
     the stiffness under it at the start) the test is over: no_load_path, on the same
