@@ -59,3 +59,37 @@ def square_grid_lattice(nx, ny, pitch):
         beam_modulus=PROPS.beam_modulus,
         inertia_factor=PROPS.inertia_factor,
     )
+
+
+def pulled_beam(failure_law=None, *, stretch=3.0, eps_cr=1.2e-4, theta_cr=2e-3):
+    """Two square cells and their beam, pulled along its axis to `stretch` times its
+    threshold strain `eps_cr` (the far cell free to turn, on a soft spring), under
+    `failure_law` (None: the solver's default). Returns the lattice and the result."""
+    from beamparticle.lattice.contact import ContactLaw
+    from beamparticle.lattice.failure import FailureCriterion
+    from beamparticle.lattice.fracture import FractureSolver
+    from beamparticle.lattice.model import dof
+    from beamparticle.lattice.springs import Foundation
+    from beamparticle.lattice.stages import Stage
+
+    lattice = square_grid_lattice(2, 1, 0.002)
+    end = stretch * eps_cr * float(lattice.beam_length[0])
+    prescribed = np.r_[dof([0], "ux"), dof([0, 1], "uy"), dof([0], "theta"), dof([1], "ux")]
+    measure = np.zeros(lattice.n_dofs)
+    measure[dof([1], "ux")] = 1.0
+    stage = Stage(
+        "tension",
+        prescribed,
+        np.r_[0.0, 0.0, 0.0, 0.0, 1.0],
+        end=end,
+        displacement_measure=measure,
+        force_measure=measure,
+    )
+    solver = FractureSolver(
+        lattice,
+        FailureCriterion(eps_cr, theta_cr),
+        ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12),
+        foundation=Foundation(dof([1], "theta"), 1e-6),
+        failure_law=failure_law,
+    )
+    return lattice, solver.run([stage])

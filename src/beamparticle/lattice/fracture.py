@@ -1039,8 +1039,7 @@ class FractureSolver:
         forces[modes] = mode_forces
         strain, rotation = (part[beam] for part in self.network.beam_measures_of(forces))
         strain_term, rotation_term = self._failure.criterion.terms([strain], [rotation], [beam])
-        stored = 0.5 * float(np.sum(mode_forces**2 / self.network.active_stiffness[modes]))
-        own = event.dissipated(stored)
+        own = event.dissipated(0.5 * mode_forces**2 / self.network.active_stiffness[modes])
         self.beam_dissipated += own
         self.beam_dissipated_each[beam] += own
         self._record(

@@ -224,16 +224,20 @@ class SpringNetwork:
         self.beam_eigen[0::3] = pattern * self.lattice.beam_length
 
     def soften_beams(self, beams, ratio) -> None:
-        """Multiply the stiffness of intact `beams` (all three modes) by `ratio` (one per
-        beam, in (0, 1)): a tooth of saw-tooth softening (:mod:`.laws.sawtooth`)."""
+        """Multiply the stiffness of intact `beams` by `ratio` in (0, 1): one per beam for
+        its three modes, or (k, 3) one per beam and mode: a tooth of a softening law
+        (:mod:`.laws`)."""
         beams = np.atleast_1d(np.asarray(beams, dtype=np.int64))
-        ratio = np.broadcast_to(np.asarray(ratio, dtype=float), beams.shape)
+        ratio = np.asarray(ratio, dtype=float)
+        if ratio.ndim < 2:  # the three modes alike
+            ratio = np.broadcast_to(ratio, beams.shape)[:, None]
+        per_mode = np.broadcast_to(ratio, (len(beams), 3))
         modes = (3 * beams[:, None] + np.arange(3)).ravel()
-        scale = np.repeat(ratio, 3)
+        scale = per_mode.ravel()
         self._active_stiffness[modes] *= scale
         self._compliance[modes] /= scale
-        self._per_force[0][beams] /= ratio
-        self._per_force[1][beams] /= ratio
+        self._per_force[0][beams] /= per_mode[:, 0]
+        self._per_force[1][beams] /= per_mode[:, 2]
         entries, counts = self._force_entries(modes)
         self._force_operator.data[entries] *= np.repeat(scale, counts)
 

@@ -434,11 +434,14 @@ class StageSystem:
         network.remove_beams([beam], contact=True)
         self._system.modify(self._free_columns(rows, np.sqrt(stiffness)), -1.0, definite=definite)
 
-    def soften_beam(self, beam: int, ratio: float) -> None:
-        """Multiply the stiffness of `beam` by `ratio` in (0, 1): a rank-3 downdate by
-        ``(1 - ratio)`` of its stiffness; the stiffness stays definite (the beam holds)."""
-        rows, taken = self._take_beam_stiffness(beam, 1.0 - ratio)
-        self.network.soften_beams([beam], ratio)
+    def soften_beam(self, beam: int, ratio) -> None:
+        """Multiply the stiffness of `beam` by `ratio` in (0, 1), one for its three modes
+        or one per mode (3,): a rank-3 downdate by ``(1 - ratio)`` of its stiffness; the
+        stiffness stays definite (the beam holds)."""
+        per_mode = np.ndim(ratio) > 0
+        fraction = 1.0 - (np.asarray(ratio, dtype=float) if per_mode else ratio)
+        rows, taken = self._take_beam_stiffness(beam, fraction)
+        self.network.soften_beams([beam], np.reshape(ratio, (1, 3)) if per_mode else ratio)
         self._system.modify(self._free_columns(rows, np.sqrt(taken)), -1.0, definite=True)
 
     def _take_beam_stiffness(self, beam: int, fraction: float):

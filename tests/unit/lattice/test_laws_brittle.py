@@ -3,43 +3,11 @@
 import numpy as np
 import pytest
 
-from beamparticle.lattice.contact import ContactLaw
 from beamparticle.lattice.failure import FailureCriterion
-from beamparticle.lattice.fracture import FractureSolver
 from beamparticle.lattice.laws import REMOVAL, BrittleLaw
-from beamparticle.lattice.model import dof
-from beamparticle.lattice.springs import Foundation
-from beamparticle.lattice.stages import Stage
-from tests.fracture_helpers import square_grid_lattice
+from tests.fracture_helpers import pulled_beam, square_grid_lattice
 
 EPS_CR, THETA_CR = 1.2e-4, 2e-3
-
-
-def pulled_beam(failure_law=None, *, stretch=3.0):
-    """Two square cells, one beam, pulled along its axis to `stretch` times its
-    threshold; with `failure_law` None the solver's default."""
-    lattice = square_grid_lattice(2, 1, 0.002)
-    assert lattice.n_beams == 1
-    end = stretch * EPS_CR * float(lattice.beam_length[0])
-    prescribed = np.r_[dof([0], "ux"), dof([0, 1], "uy"), dof([0], "theta"), dof([1], "ux")]
-    measure = np.zeros(lattice.n_dofs)
-    measure[dof([1], "ux")] = 1.0
-    stage = Stage(
-        "tension",
-        prescribed,
-        np.r_[0.0, 0.0, 0.0, 0.0, 1.0],
-        end=end,
-        displacement_measure=measure,
-        force_measure=measure,
-    )
-    solver = FractureSolver(
-        lattice,
-        FailureCriterion(EPS_CR, THETA_CR),
-        ContactLaw(0.3, normal_stiffness_factor=1e-12, tangential_stiffness_factor=1e-12),
-        foundation=Foundation(dof([1], "theta"), 1e-6),
-        failure_law=failure_law,
-    )
-    return lattice, solver.run([stage])
 
 
 def test_one_beam_breaks_once_at_its_criterion_and_gives_up_its_energy():

@@ -9,11 +9,11 @@ A law is given in two parts:
   at every event and pickles it with its own state in a checkpoint.
 
 An event is a change of one beam at a fixed load when its failure index reaches 1: the
-beam keeps a fraction of its stiffness (all three modes), or none, when it is removed
-and its facet becomes a contact point (:class:`BeamEvent`). The event loop
-(:mod:`beamparticle.lattice.fracture`) does the mechanics: it applies the change to the
-factorisation, counts the energy and records the event; the law says when an event
-comes and what it does.
+beam keeps a fraction of its stiffness (the same for its three modes, or one per mode),
+or none, when it is removed and its facet becomes a contact point (:class:`BeamEvent`).
+The event loop (:mod:`beamparticle.lattice.fracture`) does the mechanics: it applies the
+change to the factorisation, counts the energy and records the event; the law says when
+an event comes and what it does.
 
 Both protocols are :class:`typing.Protocol` classes, not abstract base classes: a law
 is a plain dataclass, written and tested on its own, that needs no base class to be
@@ -35,37 +35,53 @@ __all__ = ["BeamEvent", "BeamFailure", "FailureLaw", "REMOVAL"]
 
 @dataclass(frozen=True, slots=True)
 class BeamEvent:
-    """What an event does to a beam: its stiffness after over before, ``stiffness_ratio``
-    in [0, 1) (all three modes alike); 0 removes the beam (its facet becomes a contact
-    point)."""
+    """What an event does to a beam: its stiffness after over before.
 
-    stiffness_ratio: float = 0.0
+    ``stiffness_ratio`` is one number in [0, 1) for its three modes alike (0 removes the
+    beam: its facet becomes a contact point), or three in (0, 1), one per mode
+    (elongation, symmetric and antisymmetric rotation: the modes of
+    :func:`~beamparticle.lattice.beam.mode_stiffness`), which keep the beam.
+    """
+
+    stiffness_ratio: float | tuple[float, float, float] = 0.0
 
     def __post_init__(self) -> None:
-        if not 0.0 <= self.stiffness_ratio < 1.0:
-            raise ValueError(f"a stiffness ratio in [0, 1), got {self.stiffness_ratio!r}")
+        ratio = np.asarray(self.stiffness_ratio, dtype=float)
+        alike = ratio.ndim == 0 and 0.0 <= ratio < 1.0
+        per_mode = ratio.shape == (3,) and bool(np.all((ratio > 0.0) & (ratio < 1.0)))
+        if not (alike or per_mode):
+            raise ValueError(
+                "a stiffness ratio in [0, 1), or three in (0, 1) (one per mode), "
+                f"got {self.stiffness_ratio!r}"
+            )
 
     @property
     def removes(self) -> bool:
         """Whether the beam is removed (a break)."""
-        return self.stiffness_ratio == 0.0
+        return np.ndim(self.stiffness_ratio) == 0 and self.stiffness_ratio == 0.0
 
     @property
     def kind(self) -> str:
         """The event's kind in ``events.csv``: ``break`` (removed) or ``soften``."""
         return "break" if self.removes else "soften"
 
-    def dissipated(self, stored_energy: float) -> float:
-        """The energy (J) the beam itself gives up, its `stored_energy` (J) before.
+    def dissipated(self, mode_energy: np.ndarray) -> float:
+        """The energy (J) the beam itself gives up, its `mode_energy` (3,: J, in each of
+        its modes) before.
 
-        At a fixed deformation its energy goes as its stiffness: it keeps
+        At a fixed deformation the energy of a mode goes as its stiffness: the beam keeps
         ``stiffness_ratio`` of it (the energy the rest of the specimen releases into it
         at a fixed load is the solver's, counted as released, not here).
 
-        >>> BeamEvent(0.25).dissipated(2.0), BeamEvent().dissipated(2.0)
+        >>> energy = np.array([1.0, 0.5, 0.5])
+        >>> BeamEvent(0.25).dissipated(energy), BeamEvent().dissipated(energy)
         (1.5, 2.0)
+        >>> BeamEvent((0.5, 0.8, 0.8)).dissipated(energy)
+        0.7
         """
-        return stored_energy * (1.0 - self.stiffness_ratio)
+        if np.ndim(self.stiffness_ratio) == 0:
+            return float(np.sum(mode_energy)) * (1.0 - self.stiffness_ratio)
+        return float(np.sum(mode_energy * (1.0 - np.asarray(self.stiffness_ratio))))
 
 
 #: the event of a beam removed at once
