@@ -88,7 +88,10 @@ def run(
     ] = False,
     overwrite: Annotated[
         bool,
-        typer.Option("--overwrite", help="replace an earlier run in --out (never other files)"),
+        typer.Option(
+            "--overwrite",
+            help="replace the files of an earlier run in --out (refused if it holds others)",
+        ),
     ] = False,
     max_cells: Annotated[
         int, typer.Option("--max-cells", help="largest lattice allowed (cells)")
@@ -112,6 +115,7 @@ def run(
     for name, value in (("--max-cells", max_cells), ("--max-elements", max_elements)):
         if value < 1:
             fail(f"{name}: expected a positive integer, got {value}")
+    target = None
     try:
         config = load_study(study_file, overrides={"seed": seed} if seed is not None else None)
         target = out or _default_out(config.study, study_file)
@@ -123,9 +127,11 @@ def run(
                 overwrite=overwrite,
                 progress=progress,
                 limits=SizeLimits(max_cells=max_cells, max_elements=max_elements),
+                inputs=(study_file,),
             )
     except InputError as error:
-        fail(_in_file(study_file, error))
+        # a refused --out is named alone: the study file is not at fault
+        fail(str(error) if error.key == str(target) else _in_file(study_file, error))
     except ComputationError as error:
         typer.echo(f"error: {_in_file(study_file, error)} (nothing was written)", err=True)
         raise typer.Exit(EXIT_COMPUTATION_ERROR) from None

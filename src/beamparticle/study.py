@@ -142,7 +142,10 @@ def parse_study(data: dict[str, Any], *, source: str | None = None):
     name = data.get("study")
     if name is None:
         raise InputError(f"{source or 'study'}: key 'study' is missing", key="study")
-    study = get_study(name)
+    try:
+        study = get_study(name)
+    except InputError as error:
+        raise InputError(f"{source}: {error}" if source else str(error)) from None
     try:
         return study.config.model_validate(data)
     except ValidationError as error:
@@ -186,13 +189,18 @@ def _read_toml(path: Path) -> dict[str, Any]:
 PATH_KEYS = ("lattice.calibration_table",)
 
 
+def _path_value(config, dotted: str) -> str | None:
+    """The value of the file key `dotted` (``section.key``) of `config`, if set."""
+    section, key = dotted.split(".")
+    return getattr(getattr(config, section, None), key, None)
+
+
 def _resolve_paths(config, directory: Path):
     """Return `config` with the relative file names of :data:`PATH_KEYS` made absolute
     against `directory` (the study file's), and checked to exist."""
     updates = {}
     for dotted in PATH_KEYS:
-        section, key = dotted.split(".")
-        value = getattr(getattr(config, section, None), key, None)
+        value = _path_value(config, dotted)
         if value is None:
             continue
         target = Path(value) if Path(value).is_absolute() else directory / value
@@ -224,6 +232,7 @@ def run_study(
     limits: SizeLimits | None = None,
     drying_solver: Callable | None = None,
     stage_checkpoints=None,
+    inputs: tuple[str | Path, ...] = (),
 ) -> RunOutcome:
     """Run the study described by the validated `config` into the directory `out`.
 
@@ -238,6 +247,8 @@ def run_study(
     once for all its realizations); it is passed on to the study only when given.
     `stage_checkpoints` is passed on to a study with :attr:`Study.shares_stages` when
     given (and ignored by the others): its runs share their shrinkage stage.
+    `inputs` (the study file) and the files the config names (:data:`PATH_KEYS`) are
+    never written over: an `out` that holds one is refused.
     """
     from beamparticle.info import versions
     from beamparticle.io.rundir import RunDirectory
@@ -252,7 +263,9 @@ def run_study(
     if study.size is not None:
         (limits or SizeLimits()).check(study.size(config))
     progress = progress or NullProgress()
-    with RunDirectory.create(out, overwrite=overwrite) as run_dir:
+    named = (_path_value(config, dotted) for dotted in PATH_KEYS)
+    inputs = (*inputs, *(path for path in named if path is not None))
+    with RunDirectory.create(out, overwrite=overwrite, inputs=inputs) as run_dir:
         started = time.perf_counter()
         logger.info("running study %s into %s", study.name, run_dir.final)
         shared = {} if drying_solver is None else {"drying_solver": drying_solver}
