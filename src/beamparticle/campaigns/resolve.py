@@ -176,10 +176,19 @@ def _validated_file(data: dict[str, Any], source: str) -> CampaignFile:
 
 
 def _base_study(entry, name: str, folder: Path, source: str) -> BaseModel:
-    """The validated base study of the model `name`."""
-    if isinstance(entry.base, str):
-        return load_study(folder / entry.base)
-    return parse_study(dict(entry.base), source=f"{source}: models.{name}.base")
+    """The validated base study of the model `name`; an error names the campaign file,
+    the model and the study file."""
+    where = f"{source}: models.{name}.base"
+    if not isinstance(entry.base, str):
+        return parse_study(dict(entry.base), source=where)
+    path = folder / entry.base
+    try:
+        return load_study(path)
+    except InputError as error:
+        message = str(error)
+        if not message.startswith(str(path)):
+            message = f"{path}: {message}"
+        raise InputError(f"{where}: {message}") from None
 
 
 def _check_adjusted_keys(file: CampaignFile, bases: dict[str, BaseModel], source: str) -> None:
@@ -192,10 +201,12 @@ def _check_adjusted_keys(file: CampaignFile, bases: dict[str, BaseModel], source
                 value: Any = bases[model]
                 for part in key.split("."):
                     value = getattr(value, part, None)
-                if isinstance(value, bool) or not isinstance(value, (int, float)) or value <= 0:
+                # a scaled integer (failure.teeth) would fail at the first evaluation
+                if not isinstance(value, float) or not value > 0:
                     raise InputError(
-                        f"expected a positive number of the {bases[model].study} study, "
-                        f"got {key!r} = {value!r}",
+                        f"expected a positive number of the {bases[model].study} study, not "
+                        f"an integer (a calibration scales it by any factor), got {key!r} = "
+                        f"{value!r}",
                         key=f"{source}: calibration.models.{model}.{target}",
                     )
 

@@ -36,7 +36,8 @@ from beamparticle.campaigns.report import report_text
 from beamparticle.campaigns.resolve import Campaign
 from beamparticle.campaigns.resume import check_output, start_output
 from beamparticle.campaigns.stage_cache import SharedStages
-from beamparticle.io.rundir import write_atomically
+from beamparticle.errors import ComputationError, InputError
+from beamparticle.io.rundir import remove_run, write_atomically
 from beamparticle.io.summary import write_json
 from beamparticle.progress import NullProgress, Progress
 
@@ -98,7 +99,11 @@ def _reuse_calibration_runs(
         shutil.rmtree(staging, ignore_errors=True)
         shutil.copytree(source, staging)
         if realization.directory.exists():
-            shutil.rmtree(realization.directory)
+            try:  # an earlier run's files only: the realization's own run names the others
+                remove_run(realization.directory)
+            except InputError:
+                shutil.rmtree(staging)
+                continue
         staging.rename(realization.directory)
 
 
@@ -192,7 +197,8 @@ def run_campaign(
     With `resume` an earlier run of the same campaign in `out` is continued: complete
     realizations are skipped. Raises :class:`~beamparticle.errors.InputError` for an
     `out` that holds something else (nothing written), and
-    :class:`~beamparticle.errors.ComputationError` if the calibration cannot go on.
+    :class:`~beamparticle.errors.ComputationError` if the calibration cannot go on or
+    the connection to the scheduler of `cluster` is lost.
     `on_group` is called when the realizations of a case of a model are all over.
     """
     started = time.perf_counter()
@@ -203,7 +209,17 @@ def run_campaign(
         with campaign_client(
             workers=options.workers, scheduler=options.scheduler, processes=options.processes
         ) as own_client:
-            return _run(campaign, out, own_client, resumed, started, progress, on_group)
+            try:
+                return _run(campaign, out, own_client, resumed, started, progress, on_group)
+            except Exception as error:
+                if own_client.status == "running":
+                    raise
+                raise ComputationError(
+                    f"lost the connection to the dask scheduler "
+                    f"{options.scheduler or 'of the local cluster'} ({type(error).__name__}); "
+                    f"the realizations complete are kept in {out}: run the same command "
+                    "with --resume to go on"
+                ) from None
     return _run(campaign, out, client, resumed, started, progress, on_group)
 
 

@@ -28,6 +28,8 @@ def _default_out(source: Path) -> Path:
 
 def _group_line(group) -> str:
     """One line for a finished case of a model (or calibration evaluation)."""
+    import math
+
     from beamparticle.campaigns.quantities import read_realization
     from beamparticle.campaigns.statistics import estimate
     from beamparticle.campaigns.verdicts import format_estimate
@@ -41,9 +43,10 @@ def _group_line(group) -> str:
         parts.append(f"{group.count('skipped')} complete already")
     if group.count("failed"):
         parts.append(f"{group.count('failed')} failed (failures.csv)")
-    return (
-        f"{group.group}: {', '.join(parts)}; peak {format_estimate('peak_force', estimate(peaks))}"
-    )
+    line = f"{group.group}: {', '.join(parts)}"
+    if not any(math.isfinite(peak) for peak in peaks):  # a test without a force (surface)
+        return line
+    return f"{line}; peak {format_estimate('peak_force', estimate(peaks))}"
 
 
 def campaign(
@@ -53,10 +56,17 @@ def campaign(
         bool, typer.Option("--resume", help="continue the campaign already in --out")
     ] = False,
     workers: Annotated[
-        int | None, typer.Option("--workers", help="local worker processes (default: cores)")
+        int | None,
+        typer.Option(
+            "--workers", help="local worker processes, at most the cores (default: cores)"
+        ),
     ] = None,
     scheduler: Annotated[
-        str | None, typer.Option("--scheduler", help="existing dask scheduler, tcp://HOST:PORT")
+        str | None,
+        typer.Option(
+            "--scheduler",
+            help="existing dask scheduler, tcp://HOST:PORT (tls:// with dask's TLS config)",
+        ),
     ] = None,
     quick: Annotated[bool, typer.Option("--quick", help="small, fast version")] = False,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="log progress")] = False,
@@ -64,20 +74,27 @@ def campaign(
     """Run the Monte Carlo campaign of CAMPAIGN_FILE: cases x realizations, calibration."""
     import distributed  # noqa: F401  (configures its loggers on import: quieten them after)
 
+    from beamparticle.campaigns.cluster import check_scheduler_address, check_workers
     from beamparticle.campaigns.resolve import load_campaign
+    from beamparticle.campaigns.resume import CAMPAIGN_FILE
     from beamparticle.campaigns.runner import ClusterOptions, run_campaign
 
     configure_logging(verbose)
-    # dask logs every worker start and stop at INFO: keep it to problems
-    logging.getLogger("distributed").setLevel(logging.INFO if verbose else logging.ERROR)
-    if workers is not None and workers < 1:
-        fail(f"--workers: expected at least 1, got {workers}")
+    # dask logs every worker start and stop at INFO, and its errors with tracebacks (a
+    # lost scheduler): the campaign reports what failed itself, in one line and in
+    # failures.csv; --verbose shows dask's own account
+    logging.getLogger("distributed").setLevel(logging.INFO if verbose else logging.CRITICAL)
+    if not verbose:  # dask's configuration sets some of its loggers' levels apart
+        for name in list(logging.root.manager.loggerDict):
+            if name.startswith("distributed."):
+                logging.getLogger(name).setLevel(logging.CRITICAL)
     if workers is not None and scheduler is not None:
         fail("--workers: not with --scheduler (the scheduler's workers run the campaign)")
-    if scheduler is not None and "://" not in scheduler:
-        fail(f"--scheduler: expected an address such as tcp://HOST:PORT, got {scheduler!r}")
     target = out or _default_out(campaign_file)
     try:
+        check_workers(workers)
+        if scheduler is not None:
+            check_scheduler_address(scheduler)
         resolved = load_campaign(campaign_file, quick=quick)
         with RichProgress() as progress:
             outcome = run_campaign(
@@ -96,11 +113,14 @@ def campaign(
     except (Interrupted, KeyboardInterrupt) as interrupted:
         # the realizations complete are kept (each run directory is whole or absent)
         signum = getattr(interrupted, "signum", signal.SIGINT)
-        typer.echo(
-            f"interrupted: the realizations complete are kept in {target}; "
-            "run the same command with --resume to go on",
-            err=True,
-        )
+        if (target / CAMPAIGN_FILE).is_file():
+            typer.echo(
+                f"interrupted: the realizations complete are kept in {target}; "
+                "run the same command with --resume to go on",
+                err=True,
+            )
+        else:  # stopped before the campaign started (connecting, starting workers)
+            typer.echo("interrupted: nothing written", err=True)
         raise typer.Exit(128 + signum) from None
     typer.echo(
         f"campaign: results in {outcome.directory} ({outcome.computed} realizations computed, "

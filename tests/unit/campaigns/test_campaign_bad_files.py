@@ -155,7 +155,8 @@ def test_bad_campaign_exit_2_one_line_nothing_written(tmp_path, text, needle):
 @pytest.mark.parametrize(
     ("options", "needle"),
     [
-        (["--workers", "0"], "--workers: expected at least 1"),
+        (["--workers", "0"], "--workers: expected 1 to"),
+        (["--workers", "10000"], "--workers: expected 1 to"),
         (["--workers", "1", "--scheduler", "tcp://127.0.0.1:1"], "--workers: not with"),
         (["--scheduler", "localhost"], "--scheduler: expected an address"),
     ],
@@ -171,7 +172,10 @@ def test_bad_options(tmp_path, options, needle):
 def test_unreachable_scheduler_names_the_option(monkeypatch):
     monkeypatch.setattr(cluster, "CONNECT_TIMEOUT", 1)
     unreachable = cluster.campaign_client(scheduler="tcp://127.0.0.1:9")
-    with pytest.raises(InputError, match="--scheduler: cannot connect"), unreachable:
+    with (
+        pytest.raises(InputError, match="--scheduler: tcp://127.0.0.1:9: nothing listens"),
+        unreachable,
+    ):
         pass
 
 
