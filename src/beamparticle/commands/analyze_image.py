@@ -11,6 +11,7 @@ from typing import Annotated
 import typer
 
 from beamparticle.errors import InputError
+from beamparticle.imaging.io import MAX_PIXELS
 from beamparticle.imaging.units import SIZES
 from beamparticle.terminal import fail
 
@@ -219,6 +220,14 @@ def analyze_image(
     figures: Annotated[
         bool, typer.Option("--figures/--no-figures", help="write PNG figures")
     ] = True,
+    max_pixels: Annotated[
+        int,
+        typer.Option("--max-pixels", help="largest image read, checked before decoding (px)"),
+    ] = MAX_PIXELS,
+    page: Annotated[
+        int | None,
+        typer.Option("--page", help="page of a multi-page TIFF or animated PNG (from 0)"),
+    ] = None,
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="log the stages")] = False,
 ) -> None:
     """Measure the regions enclosed by cracks in IMAGE and fit a Weibull law to their radii."""
@@ -275,11 +284,11 @@ def analyze_image(
             ),
             ks_samples=ks_samples,
         )
-        grey = read_image(image)
+        grey = read_image(image, max_pixels=max_pixels, page=page)
         # the crop and the sizes against the image, before anything is created
         options.check_image(grey.shape)
         target = out or _default_out(image)
-        with RunDirectory.create(target, overwrite=overwrite) as run_dir:
+        with RunDirectory.create(target, overwrite=overwrite, inputs=(image,)) as run_dir:
             if pixel_size is None:
                 typer.echo(
                     f"note: --pixel-size not given: assuming {DEFAULT_PIXEL_SIZE:g} m per "
@@ -296,6 +305,7 @@ def analyze_image(
                 metadata={
                     "command": "analyze-image",
                     "image": str(image.absolute()),
+                    "page": page,
                     "pixel_size_given": pixel_size is not None,
                     "seed": seed,
                     "wall_time_s": time.perf_counter() - started,

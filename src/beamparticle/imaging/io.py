@@ -1,35 +1,98 @@
-"""Reading crack images: PNG, JPEG or TIFF files, grey or colour, as grey floats in [0, 1]."""
+"""Reading crack images: PNG, JPEG or TIFF files, grey or colour, as grey floats in [0, 1].
+
+The size of an image is read from its header before any pixel is decoded
+(:func:`image_header`), and an image larger than ``max_pixels`` (default
+:data:`MAX_PIXELS`, about 8000 x 8000) is refused: the analysis holds some 70 bytes a
+pixel, so a small compressed file of 20000 x 20000 pixels would need tens of GB. A
+TIFF of several pages (a stack), or an animated PNG, is refused unless a page is
+chosen; a JPEG is read as its primary image (the one every viewer shows).
+"""
 
 from __future__ import annotations
 
 import warnings
+from contextlib import contextmanager
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from beamparticle.errors import InputError
 
-__all__ = ["IMAGE_SUFFIXES", "read_image", "as_grey", "crop_image", "crop_shape"]
+__all__ = [
+    "IMAGE_SUFFIXES",
+    "MAX_PIXELS",
+    "ImageHeader",
+    "image_header",
+    "read_image",
+    "as_grey",
+    "crop_image",
+    "crop_shape",
+]
 
 #: file name suffixes read by :func:`read_image`
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".tif", ".tiff")
+_TIFF = (".tif", ".tiff")
 
 #: the smallest image side that can hold a crack pattern (px)
 MIN_SIDE = 8
 
+#: the largest image read unless asked (pixels): 64 million, about 8000 x 8000 (a 61
+#: megapixel camera's photograph passes; the analysis then holds about 4.5 GB)
+MAX_PIXELS = 64_000_000
 
-def read_image(path: str | Path) -> np.ndarray:
-    """Return the image in the file `path` as a grey float array in [0, 1].
 
-    Colour images are converted to luminance (:func:`as_grey`). Raises
-    :class:`~beamparticle.errors.InputError` naming the file if it is missing, empty,
-    not a PNG/JPEG/TIFF, unreadable, or not a single 2D image.
+@dataclass(frozen=True)
+class ImageHeader:
+    """What the header of an image file says, before any pixel is decoded.
+
+    Attributes
+    ----------
+    rows, cols : int
+        Size of the chosen page (px).
+    samples : int
+        Values per pixel: 1 grey, 2 grey + alpha, 3 colour, 4 colour + alpha.
+    pages : int
+        Pages (images) in the file: several for a TIFF stack or an animated PNG
+        (reduced-resolution TIFF pages, thumbnails, are not counted).
     """
-    from skimage import io
 
-    path = Path(path)
+    rows: int
+    cols: int
+    samples: int
+    pages: int
+
+    @property
+    def pixels(self) -> int:
+        return self.rows * self.cols
+
+
+@contextmanager
+def _pillow_limit(max_pixels: int):
+    """Pillow's own bound on the pixels it opens, raised to `max_pixels` if below it
+    (:func:`read_image` checks its bound first; Pillow would refuse a larger one)."""
+    from PIL import Image
+
+    kept = Image.MAX_IMAGE_PIXELS
+    if kept is not None and kept < max_pixels:
+        Image.MAX_IMAGE_PIXELS = max_pixels
+    try:
+        yield
+    finally:
+        Image.MAX_IMAGE_PIXELS = kept
+
+
+def _undecodable(error: Exception, key: str) -> InputError:
+    reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+    return InputError(f"cannot decode the image ({reason})", key=key)
+
+
+def _checked_file(path: Path) -> str:
+    """The key naming `path` once it is a non-empty file with an image suffix."""
     key = str(path)
     if path.suffix.lower() not in IMAGE_SUFFIXES:
+        if not path.exists():
+            raise InputError("no such file or directory", key=key)
         raise InputError(
             f"expected a PNG, JPEG or TIFF image ({', '.join(IMAGE_SUFFIXES)}), "
             f"got the suffix {path.suffix!r}",
@@ -43,15 +106,136 @@ def read_image(path: str | Path) -> np.ndarray:
         raise InputError("expected an image file, got a directory", key=key)
     if size == 0:
         raise InputError("the image file is empty", key=key)
+    return key
+
+
+def _tiff_pages(tiff) -> list:
+    """The full-resolution pages of an open TIFF (thumbnails left out)."""
+    return [page for page in tiff.pages if not getattr(page, "is_reduced", False)]
+
+
+def _chosen(pages: int, page: int | None, key: str) -> int:
+    """The index of the page read: `page`, or the only one."""
+    if page is None:
+        if pages > 1:
+            raise InputError(
+                f"holds {pages} pages (a multi-page TIFF or an animated PNG): choose the one "
+                f"to analyse with --page (0 to {pages - 1})",
+                key=key,
+            )
+        return 0
+    if not 0 <= page < pages:
+        raise InputError(
+            f"--page: expected 0 to {pages - 1} (the file holds {pages} "
+            f"page{'s' if pages > 1 else ''}), got {page}",
+            key=key,
+        )
+    return page
+
+
+def image_header(path: str | Path, *, page: int | None = None) -> ImageHeader:
+    """Return the size and pages of the image file `path`, read from its header only.
+
+    `page` chooses the page whose size is returned (default: the only one; a file of
+    several pages is refused). Raises :class:`~beamparticle.errors.InputError` naming
+    the file if it is missing, empty, not a PNG/JPEG/TIFF or its header unreadable.
+    """
+    path = Path(path)
+    key = _checked_file(path)
+    if path.suffix.lower() in _TIFF:
+        import tifffile
+
+        try:
+            with tifffile.TiffFile(path) as tiff:
+                pages = _tiff_pages(tiff)
+                if not pages:
+                    raise ValueError("no image in the file")
+                chosen = pages[_chosen(len(pages), page, key)]
+                if chosen.imagedepth > 1:
+                    raise InputError(
+                        f"expected a 2D image, got a volume of {chosen.imagedepth} slices",
+                        key=key,
+                    )
+                return ImageHeader(
+                    int(chosen.imagelength),
+                    int(chosen.imagewidth),
+                    int(chosen.samplesperpixel),
+                    len(pages),
+                )
+        except InputError:
+            raise
+        except Exception as error:  # the TIFF reader raises many types; all mean unreadable
+            raise _undecodable(error, key) from None
+    from PIL import Image
+
     try:
-        with warnings.catch_warnings():
-            # imageio warns about each plugin it tries on a file it cannot decode
+        with warnings.catch_warnings(), _pillow_limit(2**62), Image.open(path) as image:
             warnings.simplefilter("ignore")
-            pixels = io.imread(str(path))
+            cols, rows = image.size
+            # a JPEG's further frames (MPO: a depth map, a preview) are not pages
+            frames = 1 if image.format in ("JPEG", "MPO") else getattr(image, "n_frames", 1)
+            header = ImageHeader(int(rows), int(cols), len(image.getbands()), int(frames))
+    except Exception as error:  # Pillow raises many types; all mean unreadable
+        raise _undecodable(error, key) from None
+    _chosen(header.pages, page, key)
+    return header
+
+
+def read_image(
+    path: str | Path, *, max_pixels: int = MAX_PIXELS, page: int | None = None
+) -> np.ndarray:
+    """Return the image in the file `path` as a grey float array in [0, 1].
+
+    The header is checked before any pixel is decoded (:func:`image_header`): an image
+    of more than `max_pixels` pixels, or with more than 4 values a pixel, is refused,
+    and so is a file of several pages unless `page` (from 0) chooses one. Colour
+    images are converted to luminance (:func:`as_grey`). Raises
+    :class:`~beamparticle.errors.InputError` naming the file if it is missing, empty,
+    not a PNG/JPEG/TIFF, too large, unreadable, or not a single 2D image.
+    """
+    path = Path(path)
+    key = str(path)
+    if isinstance(max_pixels, bool) or not isinstance(max_pixels, int) or max_pixels < 1:
+        raise InputError(
+            f"expected a positive number of pixels, got {max_pixels!r}", key="--max-pixels"
+        )
+    header = image_header(path, page=page)
+    if header.pixels > max_pixels:
+        raise InputError(
+            f"the image is {header.cols} x {header.rows} pixels ({header.pixels:.3g}), more "
+            f"than the limit of {max_pixels:.3g}: crop it, or raise the limit with "
+            "--max-pixels",
+            key=key,
+        )
+    if header.samples > 4:
+        raise InputError(
+            f"expected a grey or colour image (1 to 4 values a pixel), got {header.samples}",
+            key=key,
+        )
+    index = 0 if page is None else page
+    try:
+        with warnings.catch_warnings(), _pillow_limit(max_pixels):
+            # the decoders warn about each plugin tried on a file they cannot decode
+            warnings.simplefilter("ignore")
+            pixels = _decoded(path, index)
     except Exception as error:  # the decoders raise many types; all mean unreadable
-        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise InputError(f"cannot decode the image ({reason})", key=key) from None
-    return as_grey(np.asarray(pixels), key=key)
+        raise _undecodable(error, key) from None
+    return as_grey(pixels, key=key)
+
+
+def _decoded(path: Path, index: int) -> np.ndarray:
+    """The pixels of page `index` of the image file `path` (checked by its header)."""
+    if path.suffix.lower() in _TIFF:
+        import tifffile
+
+        with tifffile.TiffFile(path) as tiff:
+            pixels = np.asarray(_tiff_pages(tiff)[index].asarray())
+        if pixels.ndim == 3 and pixels.shape[0] in (3, 4) and pixels.shape[-1] not in (3, 4):
+            pixels = np.moveaxis(pixels, 0, -1)  # colour planes stored apart
+        return pixels
+    import imageio.v3 as iio
+
+    return np.asarray(iio.imread(path, index=index))
 
 
 def as_grey(image: np.ndarray, *, key: str = "image") -> np.ndarray:
