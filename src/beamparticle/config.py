@@ -11,7 +11,7 @@ kg). The sections convert to the plain dataclasses the models take
 
 from __future__ import annotations
 
-from typing import Literal
+from typing import ClassVar, Literal
 
 from pydantic import BaseModel, Field, model_validator
 
@@ -308,15 +308,41 @@ def check_shrinkage_sections(shrinkage: ShrinkageConfig, drying) -> None:
 
 
 class StudyConfig(Section):
-    """Base of the top-level model of a study file."""
+    """Base of the top-level model of a study file.
+
+    :attr:`unused_keys` names the keys of shared sections that a study takes with the
+    section but does not use (``material.density`` where nothing is weighed), each with
+    the reason: a value other than the key's default is refused, so that a key is never
+    ignored.
+    """
 
     study: str
     seed: int = Field(0, ge=0, description="seed of the random number generator")
 
+    #: dotted key -> why the study does not use it
+    unused_keys: ClassVar[dict[str, str]] = {}
+
     @model_validator(mode="after")
     def _sections_agree(self) -> StudyConfig:
         _specimen_and_cell(self)
+        _refuse_unused(self)
         return self
+
+
+def _refuse_unused(config: StudyConfig) -> None:
+    """Raise naming the first key of ``unused_keys`` set to another value than its default."""
+    for dotted, reason in type(config).unused_keys.items():
+        section_name, key = dotted.split(".")
+        section = getattr(config, section_name, None)
+        if section is None:
+            continue
+        value, default = getattr(section, key), type(section).model_fields[key].default
+        if value != default:
+            raise invalid(
+                dotted,
+                f"no {key} in a {config.study} study ({reason}); leave it out",
+                value,
+            )
 
 
 def _specimen_and_cell(config: BaseModel) -> None:

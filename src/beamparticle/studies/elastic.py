@@ -8,6 +8,8 @@ Young's modulus and Poisson ratio (means over the two directions) and the anisot
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydantic import Field
 
@@ -45,6 +47,10 @@ class ElasticStudyConfig(StudyConfig):
     material: MaterialConfig = Field(default_factory=MaterialConfig)
     test: ElasticTestConfig = Field(default_factory=ElasticTestConfig)
     solver: SolverConfig = Field(default_factory=SolverConfig)
+
+    unused_keys: ClassVar[dict[str, str]] = {
+        "material.density": "the elastic tests do not weigh the specimen"
+    }
 
 
 def run(config: ElasticStudyConfig, run_dir, *, progress) -> dict:

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import logging
 from dataclasses import replace
+from typing import ClassVar
 
 import numpy as np
 from pydantic import Field, model_validator
@@ -103,6 +104,8 @@ class UniaxialStudyConfig(StudyConfig):
     material: MaterialConfig = Field(default_factory=MaterialConfig)
     mazars: MazarsConfig = Field(default_factory=MazarsConfig)
     loading: UniaxialLoadingConfig = Field(default_factory=UniaxialLoadingConfig)
+
+    unused_keys: ClassVar[dict[str, str]] = {"material.density": "a material point has no weight"}
 
     @model_validator(mode="after")
     def _band_needs_energy(self) -> UniaxialStudyConfig:
@@ -345,6 +348,8 @@ BENDING = Study(
 
 class DryingDamageStudyConfig(StudyConfig):
     """``drying_damage``: damage left by a shrinkage field on the beam at rest."""
+
+    unused_keys: ClassVar[dict[str, str]] = {"material.density": "the beam at rest is not weighed"}
 
     specimen: SpecimenConfig = Field(default_factory=SpecimenConfig)
     material: MaterialConfig = Field(default_factory=MaterialConfig)

@@ -7,6 +7,8 @@ localises a single macro-crack across the specimen; the study reports where
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydantic import Field
 
@@ -57,6 +59,10 @@ class TensionStudyConfig(StudyConfig):
     contact: ContactConfig = Field(default_factory=ContactConfig)
     loading: TensionLoadingConfig = Field(default_factory=TensionLoadingConfig)
     solver: SolverConfig = Field(default_factory=SolverConfig)
+
+    unused_keys: ClassVar[dict[str, str]] = {
+        "material.density": "the tension test does not weigh the specimen"
+    }
 
 
 def run(config: TensionStudyConfig, run_dir, *, progress) -> dict:
