@@ -15,7 +15,7 @@ from beamparticle.campaigns.resume import prepare_output
 from beamparticle.errors import InputError
 from beamparticle.info import source_digest
 from tests.campaign_helpers import TWO_CASES, write_campaign
-from tests.cli_helpers import beamparticle
+from tests.cli_helpers import beamparticle, beamparticle_in_process
 
 GOOD = TWO_CASES.format(realizations=2)
 TWO_MODELS = """\
@@ -212,3 +212,25 @@ def test_a_campaign_started_by_other_code_is_refused_on_resume(tmp_path):
     assert result.returncode == 2
     assert f"code.source: '0123456789abcdef' -> '{source_digest()}'" in result.stderr
     assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_an_out_that_cannot_be_written_is_refused_before_the_cluster(tmp_path, monkeypatch):
+    """An existing empty directory without write permission (root writes anyway, so the
+    refusal of the file system is simulated): one line naming it, nothing written."""
+    from pathlib import Path
+
+    path = write_campaign(tmp_path, GOOD)
+    out = tmp_path / "out"
+    out.mkdir()
+    write_text = Path.write_text
+
+    def refused(self, *args, **kwargs):
+        if self.parent == out:
+            raise PermissionError(13, "Permission denied", str(self))
+        return write_text(self, *args, **kwargs)
+
+    monkeypatch.setattr(Path, "write_text", refused)
+    result = beamparticle_in_process("campaign", path, "--out", out, "--workers", "1")
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.strip() == f"error: {out}: cannot write there: Permission denied"
+    assert not any(out.iterdir())
