@@ -28,8 +28,8 @@ import asyncio
 import logging
 import os
 import socket
+import threading
 from collections.abc import Iterator
-from concurrent.futures import ThreadPoolExecutor
 from contextlib import contextmanager
 
 from beamparticle.errors import InputError
@@ -127,19 +127,28 @@ def _handshake(address: str, arguments: dict, timeout: float) -> None:
         comm = await connect(address, timeout=timeout, **arguments)
         await comm.close()
 
-    async def within() -> None:
-        await asyncio.wait_for(shake(), timeout)
+    outcome: list[BaseException | None] = []
 
-    # a thread of its own: the caller may be inside an event loop (a notebook)
-    with ThreadPoolExecutor(max_workers=1) as pool:
+    def run() -> None:
         try:
-            pool.submit(asyncio.run, within()).result()
-        except TimeoutError:
-            reason = f"accepted the connection but sent no dask handshake within {timeout:g} s"
-        except Exception as error:  # any decoding failure means another protocol
-            reason = f"answered, but not in dask's protocol ({type(error).__name__})"
+            asyncio.run(asyncio.wait_for(shake(), timeout))
+        except BaseException as error:  # handed to the caller's thread
+            outcome.append(error)
         else:
-            return
+            outcome.append(None)
+
+    # a daemon thread of its own: the caller may be inside an event loop (a notebook),
+    # and an interrupt of the caller does not wait for it
+    thread = threading.Thread(target=run, name="scheduler-handshake", daemon=True)
+    thread.start()
+    thread.join(timeout + 5)
+    error = outcome[0] if outcome else TimeoutError()
+    if error is None:
+        return
+    if isinstance(error, TimeoutError):
+        reason = f"accepted the connection but sent no dask handshake within {timeout:g} s"
+    else:  # any decoding failure means another protocol
+        reason = f"answered, but not in dask's protocol ({type(error).__name__})"
     raise InputError(f"{address}: {reason}: is it a dask scheduler?", key=SCHEDULER_KEY)
 
 
