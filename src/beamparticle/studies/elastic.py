@@ -15,6 +15,8 @@ ignored (refused, naming ``failure.law``).
 
 from __future__ import annotations
 
+from typing import ClassVar
+
 import numpy as np
 from pydantic import Field, model_validator
 
@@ -64,6 +66,10 @@ class ElasticStudyConfig(StudyConfig):
     test: ElasticTestConfig = Field(default_factory=ElasticTestConfig)
     failure: FailureConfig | None = None
     solver: SolverConfig = Field(default_factory=SolverConfig)
+
+    unused_keys: ClassVar[dict[str, str]] = {
+        "material.density": "the elastic tests do not weigh the specimen"
+    }
 
     @model_validator(mode="after")
     def _law_used(self) -> ElasticStudyConfig:
