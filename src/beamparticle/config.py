@@ -130,6 +130,10 @@ class LatticeConfig(Section):
         return self
 
 
+#: stiffness reductions of a saw-tooth beam when ``[failure] teeth`` is not given
+DEFAULT_TEETH = 10
+
+
 class FailureConfig(Section):
     """Beam failure criterion ``(<eps>+/eps_cr)^p + (|dtheta|/theta_cr)^q >= 1``, and
     what a beam at it does (:mod:`beamparticle.lattice.laws`): break at once
@@ -149,7 +153,12 @@ class FailureConfig(Section):
     fracture_energy: float | None = Field(
         None, gt=0, le=1e5, description="G_F (N/m) of the sawtooth law"
     )
-    teeth: int = Field(10, ge=2, le=1000, description="stiffness reductions per beam (sawtooth)")
+    teeth: int | None = Field(
+        None,
+        ge=2,
+        le=1000,
+        description=f"stiffness reductions per beam (sawtooth; {DEFAULT_TEETH} if not given)",
+    )
 
     @model_validator(mode="after")
     def _sawtooth_needs_energy(self) -> FailureConfig:
@@ -157,6 +166,9 @@ class FailureConfig(Section):
             raise invalid("fracture_energy", 'a value (N/m) with law = "sawtooth"', None)
         if self.law == "brittle" and self.fracture_energy is not None:
             raise invalid("law", '"sawtooth" when fracture_energy is set', self.law)
+        if self.law == "brittle" and self.teeth is not None:
+            # a brittle beam has no teeth: the key would be ignored
+            raise invalid("law", '"sawtooth" when teeth is set', self.law)
         return self
 
     def to_law(self):
@@ -164,7 +176,8 @@ class FailureConfig(Section):
         from beamparticle.lattice.laws import BrittleLaw, SawtoothLaw
 
         if self.law == "sawtooth":
-            return SawtoothLaw(self.fracture_energy, self.teeth)
+            teeth = DEFAULT_TEETH if self.teeth is None else self.teeth
+            return SawtoothLaw(self.fracture_energy, teeth)
         return BrittleLaw()
 
 

@@ -551,7 +551,7 @@ CATALOGUE = [
         (
             "calibration.models.lattice.peak_force: expected a positive number",
             "not an integer",
-            "'failure.teeth' = 10",
+            "'failure.teeth' = None",
         ),
     ),
     Bad(
@@ -740,10 +740,10 @@ IGNORED_NOW_REFUSED = [
         "material.density",
     ),
     Unused(
-        "failure-of-elastic",
+        "sawtooth-of-elastic",
         ELASTIC,
-        {"failure": "critical_strain = 1e-4"},
-        "failure: unknown key",
+        {"failure": 'law = "sawtooth"\nfracture_energy = 50.0'},
+        "failure.law",
     ),
     Unused(
         "bending-of-tension",
@@ -785,25 +785,11 @@ NEVER_IGNORED = [
             SMALL_SURFACE,
             {"failure": 'law = "sawtooth"\nfracture_energy = 50.0'},
         ),
-        marks=[
-            pytest.mark.heavy,
-            pytest.mark.xfail(
-                strict=True,
-                raises=AssertionError,
-                reason="the surface study runs brittle beams whatever failure.law says (issue 33, "
-                "item 6): the saw-tooth surface study, built elsewhere, turns this green",
-            ),
-        ],
+        marks=[pytest.mark.heavy],
         id="sawtooth-surface",
     ),
     pytest.param(
-        Unused("teeth-of-brittle", SMALL_BENDING, {"failure": "teeth = 5"}),
-        marks=pytest.mark.xfail(
-            strict=True,
-            raises=AssertionError,
-            reason="failure.teeth with the brittle law is accepted and ignored (the failure "
-            "section belongs to the saw-tooth work)",
-        ),
+        Unused("teeth-of-brittle", SMALL_BENDING, {"failure": "teeth = 5"}, "law"),
         id="teeth-of-brittle",
     ),
 ]

@@ -205,8 +205,8 @@ def _check_adjusted_keys(file: CampaignFile, bases: dict[str, BaseModel], source
                 if not isinstance(value, float) or not value > 0:
                     raise InputError(
                         f"expected a positive number of the {bases[model].study} study, not "
-                        f"an integer (a calibration scales it by any factor), got {key!r} = "
-                        f"{value!r}",
+                        f"an integer nor an unset key (a calibration scales it by any "
+                        f"factor), got {key!r} = {value!r}",
                         key=f"{source}: calibration.models.{model}.{target}",
                     )
 
