@@ -215,11 +215,13 @@ def full_app() -> typer.Typer:
         from beamparticle.commands.analyze_image import analyze_image
         from beamparticle.commands.campaign import campaign
         from beamparticle.commands.compare_cracks import compare_cracks
+        from beamparticle.commands.train_segmenter import train_segmenter
 
         app.command("analyze-image")(analyze_image)
         app.command("campaign")(campaign)
         app.command("compare-cracks")(compare_cracks)
-        _REGISTERED.extend(["analyze-image", "campaign", "compare-cracks"])
+        app.command("train-segmenter")(train_segmenter)
+        _REGISTERED.extend(["analyze-image", "campaign", "compare-cracks", "train-segmenter"])
     return app
 
 

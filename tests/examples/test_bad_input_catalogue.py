@@ -136,6 +136,23 @@ def image(write: Callable[[Path], object], name: str, *options) -> Callable:
     return command
 
 
+def train(write: Callable[[Path], object], *files: str, out: str = "s.segmenter") -> Callable:
+    """`beamparticle train-segmenter FILES --out OUT` after ``write(folder)``."""
+
+    def command(folder: Path, stack) -> list:
+        write(folder)
+        return ["train-segmenter", *files, "--out", out]
+
+    return command
+
+
+def grid_labels(path: Path) -> None:
+    """The labels of :func:`grid_image`: its dark lines black, the rest white."""
+    labels = np.full((160, 200), 255, dtype=np.uint8)
+    labels[:, 19::30] = labels[19::30, :] = 0
+    Image.fromarray(labels).save(path)
+
+
 def regions(*radii: str) -> Callable[[Path], None]:
     """Write a ``regions.csv`` whose radius column holds `radii` (text as written)."""
 
@@ -455,6 +472,120 @@ CATALOGUE = [
             added=with_files("notes.txt"),
         ),
         ("R: holds files the earlier run did not write (notes.txt)",),
+    ),
+    # analyze-image: the face, the segmenter
+    Bad(
+        "image-face-mask-missing",
+        image(grid_image, "grid.png", "--face", "nomask.png"),
+        ("nomask.png: cannot read the image",),
+    ),
+    Bad(
+        "image-face-mask-of-another-size",
+        image(
+            lambda p: (
+                grid_image(p),
+                Image.fromarray(np.full((10, 12), 255, np.uint8)).save(p.parent / "mask.png"),
+            ),
+            "grid.png",
+            "--face",
+            "mask.png",
+        ),
+        ("--face: expected a face mask of the image's size",),
+    ),
+    Bad(
+        "image-segmenter-not-one",
+        image(
+            lambda p: (grid_image(p), (p.parent / "notes.segmenter").write_text("notes")),
+            "grid.png",
+            "--segmenter",
+            "notes.segmenter",
+        ),
+        ("notes.segmenter: expected a segmenter file",),
+    ),
+    Bad(
+        "image-segmenter-and-threshold",
+        image(grid_image, "grid.png", "--segmenter", "x.segmenter", "--threshold", "otsu"),
+        ("--segmenter: expected either --segmenter or --threshold",),
+    ),
+    Bad(
+        "image-min-crack-length-negative",
+        image(grid_image, "grid.png", "--min-crack-length", "-1e-3"),
+        ("--min-crack-length: expected a non-negative",),
+    ),
+    # train-segmenter
+    Bad(
+        "train-odd-files",
+        train(lambda d: grid_image(d / "grid.png"), "grid.png"),
+        ("IMAGE LABELS: expected IMAGE LABELS pairs",),
+    ),
+    Bad(
+        "train-labels-of-another-size",
+        train(
+            lambda d: (
+                grid_image(d / "grid.png"),
+                Image.fromarray(np.zeros((10, 12), np.uint8)).save(d / "labels.png"),
+            ),
+            "grid.png",
+            "labels.png",
+        ),
+        ("labels.png: expected labels of the photograph's size",),
+    ),
+    Bad(
+        "train-labels-of-one-class",
+        train(
+            lambda d: (
+                grid_image(d / "grid.png"),
+                Image.fromarray(np.zeros((160, 200), np.uint8)).save(d / "labels.png"),
+            ),
+            "grid.png",
+            "labels.png",
+        ),
+        ("labels.png: expected pixels of both classes",),
+    ),
+    Bad(
+        "train-out-is-an-input",
+        train(lambda d: grid_image(d / "grid.png"), "grid.png", "grid.png", out="grid.png"),
+        ("grid.png: is an input of this command",),
+    ),
+    Bad(
+        "train-out-not-a-segmenter",
+        train(
+            lambda d: (
+                grid_image(d / "grid.png"),
+                grid_labels(d / "labels.png"),
+                (d / "notes.txt").write_text("mine"),
+            ),
+            "grid.png",
+            "labels.png",
+            "--overwrite",
+            out="notes.txt",
+        ),
+        ("notes.txt: exists and is not a segmenter file",),
+    ),
+    Bad(
+        "train-out-exists",
+        train(
+            lambda d: (
+                grid_image(d / "grid.png"),
+                grid_labels(d / "labels.png"),
+                (d / "old.segmenter").write_text("x"),
+            ),
+            "grid.png",
+            "labels.png",
+            out="old.segmenter",
+        ),
+        ("old.segmenter: exists: --overwrite",),
+    ),
+    Bad(
+        "train-held-out-one",
+        train(
+            lambda d: (grid_image(d / "grid.png"), grid_labels(d / "labels.png")),
+            "grid.png",
+            "labels.png",
+            "--held-out",
+            "1",
+        ),
+        ("--held-out: expected 0 <= held-out share < 1",),
     ),
     # compare-cracks
     Bad(

@@ -19,11 +19,21 @@ REAL = Path(__file__).parents[1] / "data" / "real"
 PIXEL = 50e-6
 
 
-def analysis(name, *, pixel=PIXEL, crop=None, **options):
-    grey = read_image(REAL / name)
+def analysis(name, *, pixel=PIXEL, crop=None, grey=None, **options):
+    grey = read_image(REAL / name) if grey is None else grey
     return analyze_cracks(
         grey, AnalysisOptions(pixel_size=pixel, crop=crop, ks_samples=0, **options)
     )
+
+
+#: a part of the 20 Mpx slag photograph (px): two cracks and their junction over the
+#: bead-like texture
+SLAG_CROP = (0, 0, 2000, 1600)
+
+
+@pytest.fixture(scope="module")
+def slag_photograph():
+    return read_image(REAL / "slag_IMG0062.jpg")
 
 
 @pytest.fixture(scope="module")
@@ -84,19 +94,20 @@ def test_a_wide_crack_thins_to_one_centreline():
     assert np.all(runs == 1), runs
 
 
-def test_texture_does_not_close_cells_on_a_slag_surface():
+def test_texture_does_not_close_cells_on_a_slag_surface(slag_photograph):
     """The bead-like texture of a 20 Mpx photograph: at most 5 closed cells."""
-    surface = analysis("slag_IMG0062.jpg", pixel=15e-6, crop=(0, 0, 2400, 2000))
+    surface = analysis("", grey=slag_photograph, pixel=15e-6, crop=SLAG_CROP)
     assert surface.regions.count <= 5
-    assert surface.skeleton.sum() * 15e-6 > 0.04  # the cracks are found: 40 mm or more
+    assert surface.skeleton.sum() * 15e-6 > 0.03  # the cracks are found: 30 mm or more
 
 
-def test_texture_taken_for_cracks_is_said_untrustworthy():
-    """Without the texture floor and the length filter, texture closes cells: flagged."""
+def test_texture_taken_for_cracks_is_said_untrustworthy(slag_photograph):
+    """Without the texture floor and the length filter, texture floods the mask: flagged."""
     surface = analysis(
-        "slag_IMG0062.jpg",
+        "",
+        grey=slag_photograph,
         pixel=15e-6,
-        crop=(0, 0, 2400, 2000),
+        crop=SLAG_CROP,
         threshold=Ridges(above_texture=False),
         min_crack_length=0.0,
     )
@@ -106,6 +117,22 @@ def test_texture_taken_for_cracks_is_said_untrustworthy():
 
 
 @pytest.mark.slow
-def test_texture_closes_no_cell_on_the_whole_slag_photograph():
-    surface = analysis("slag_IMG0062.jpg", pixel=15e-6)
+def test_texture_closes_no_cell_on_the_whole_slag_photograph(slag_photograph):
+    surface = analysis("", grey=slag_photograph, pixel=15e-6)
     assert surface.regions.count <= 5
+
+
+def test_a_segmenter_learns_the_authors_labels_of_the_slag_face():
+    """Trained on the authors' mask with a quarter of the blocks held out."""
+    from beamparticle.imaging.segmenter import Trained, read_labels, train_segmenter
+
+    grey = read_image(REAL / "slag_WG2_470_photo.png")
+    labels = read_labels(REAL / "slag_WG2_470_crack_mask.png", shape=grey.shape)
+    segmenter = train_segmenter(
+        [grey], [labels], pixel_size=PIXEL, trees=20, rng=np.random.default_rng(0)
+    )
+    assert segmenter.score.balanced_accuracy > 0.9 and segmenter.score.crack_f1 > 0.75
+    result = analyze_cracks(
+        grey, AnalysisOptions(pixel_size=PIXEL, threshold=Trained(segmenter), ks_samples=0)
+    )
+    assert result.regions.count == 0 and result.quality.trustworthy

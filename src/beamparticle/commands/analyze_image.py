@@ -55,6 +55,7 @@ def _option_name(key: str | None) -> str | None:
         "pixel_size", "crop", "confidence", "ks_samples", "sauvola_window", "sauvola_k",
         "min_contrast", "bootstrap_samples", "seed", "bridge_angle", "crack_width",
         "background_scale", "low_contrast", "high_contrast", "texture_window", "face",
+        "segmenter",
         *dict(SIZES),
     }  # fmt: skip
     return f"--{key.replace('_', '-')}" if key in options else key
@@ -99,6 +100,10 @@ def _face(text: str):
     return FaceMask(read_image(text) > 0.5, source=str(Path(text).absolute()))
 
 
+def _face_file(text: str) -> Path | None:
+    return None if text in ("auto", "whole") else Path(text)
+
+
 def _ridges_help(what: str, name: str) -> str:
     from beamparticle.imaging.binarize import Ridges
 
@@ -129,12 +134,21 @@ def analyze_image(
     ] = None,
     overwrite: Annotated[bool, typer.Option("--overwrite", help="replace --out")] = False,
     threshold: Annotated[
-        ThresholdMethod,
+        ThresholdMethod | None,
         typer.Option(
             "--threshold",
-            help="ridges (thin dark lines; photographs), otsu (clean, even light) or sauvola",
+            help="ridges (thin dark lines; photographs; the default), otsu (clean, even "
+            "light) or sauvola",
         ),
-    ] = ThresholdMethod.ridges,
+    ] = None,
+    segmenter: Annotated[
+        Path | None,
+        typer.Option(
+            "--segmenter",
+            help="a segmenter file (train-segmenter) that finds the crack pixels instead "
+            "of --threshold",
+        ),
+    ] = None,
     crack_width: Annotated[
         tuple[str, str] | None,
         typer.Option("--crack-width", help=_crack_width_help()),
@@ -304,8 +318,12 @@ def analyze_image(
     try:
         if seed < 0:
             raise InputError(f"expected a non-negative integer, got {seed}", key="seed")
+        if segmenter is not None and threshold is not None:
+            raise InputError(
+                "expected either --segmenter or --threshold, got both", key="segmenter"
+            )
         method = _threshold(
-            threshold,
+            threshold or ThresholdMethod.ridges,
             {
                 "background_scale": background_scale,
                 "above_texture": above_texture,
@@ -317,6 +335,10 @@ def analyze_image(
                 "min_contrast": min_contrast,
             },
         )
+        if segmenter is not None:
+            from beamparticle.imaging.segmenter import Segmenter, Trained
+
+            method = Trained(Segmenter.load(segmenter), source=str(segmenter.absolute()))
         widths = {}
         if crack_width is not None:
             widths["crack_width"] = tuple(parse_size(w, key="crack_width") for w in crack_width)
@@ -341,7 +363,8 @@ def analyze_image(
         # the crop and the sizes against the image, before anything is created
         options.check_image(grey.shape)
         target = out or _default_out(image)
-        with RunDirectory.create(target, overwrite=overwrite, inputs=(image,)) as run_dir:
+        inputs = tuple(path for path in (image, segmenter, _face_file(face)) if path is not None)
+        with RunDirectory.create(target, overwrite=overwrite, inputs=inputs) as run_dir:
             if pixel_size is None:
                 typer.echo(
                     f"note: --pixel-size not given: assuming {DEFAULT_PIXEL_SIZE:g} m per "

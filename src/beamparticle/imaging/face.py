@@ -72,6 +72,9 @@ class FaceFinder(Protocol):
     def describe(self) -> dict:
         """Return the strategy, for ``summary.json``."""
 
+    def check(self, shape: tuple[int, int], *, crop: tuple[int, int, int, int] | None) -> None:
+        """Raise :class:`InputError` naming ``face`` if it cannot serve an image of `shape`."""
+
 
 @dataclass(frozen=True)
 class WholeImage:
@@ -79,6 +82,9 @@ class WholeImage:
 
     def outside(self, grey, *, pixel_size, crack_width, crop) -> np.ndarray:
         return np.zeros(grey.shape, dtype=bool)
+
+    def check(self, shape, *, crop) -> None:
+        """Any image is its own face."""
 
     def describe(self) -> dict:
         return {"method": "whole"}
@@ -105,24 +111,25 @@ class FaceMask:
         if not mask.any():
             raise InputError("expected a mask with some face (white) pixels, got none", key="face")
 
-    def outside(self, grey, *, pixel_size, crack_width, crop) -> np.ndarray:
-        from beamparticle.imaging.io import crop_shape
-
+    def check(self, shape, *, crop) -> None:
+        """Raise :class:`InputError` unless the mask has the shape of the whole image."""
         rows, cols = self.mask.shape
+        if (rows, cols) != tuple(shape[:2]):
+            raise InputError(
+                f"expected a face mask of the image's size ({shape[1]} x {shape[0]} px), "
+                f"got {cols} x {rows} px",
+                key="face",
+            )
+
+    def outside(self, grey, *, pixel_size, crack_width, crop) -> np.ndarray:
+        mask = self.mask
         if crop is not None:
-            if crop_shape((rows, cols), crop) != grey.shape:
-                raise InputError(
-                    f"expected a face mask of the image's size, got {cols} x {rows} px",
-                    key="face",
-                )
             left, top, right, bottom = crop
-            mask = self.mask[top:bottom, left:right]
-        else:
-            mask = self.mask
+            mask = mask[top:bottom, left:right]
         if mask.shape != grey.shape:
             raise InputError(
-                f"expected a face mask of the image's size ({grey.shape[1]} x "
-                f"{grey.shape[0]} px), got {cols} x {rows} px",
+                f"expected a face mask of the image's size, got {self.mask.shape[1]} x "
+                f"{self.mask.shape[0]} px",
                 key="face",
             )
         return ~mask
@@ -140,8 +147,8 @@ class AutoFace:
     face's median grey level and beyond :data:`BACKGROUND_RATIO` of it (darker, or
     lighter), opened by a disk of :data:`BACKGROUND_THICKNESS` of the image's smaller
     side (at least four widest cracks), in parts that touch the image border and
-    cover at least :data:`BACKGROUND_SHARE` of it. No such part: the whole image is
-    the face.
+    cover at least :data:`BACKGROUND_SHARE` of it, the edge then placed to the pixel
+    within a block of it. No such part: the whole image is the face.
     """
 
     def outside(self, grey, *, pixel_size, crack_width, crop) -> np.ndarray:
@@ -169,11 +176,37 @@ class AutoFace:
             background |= np.isin(labels, large)
         if not background.any():
             return np.zeros(grey.shape, dtype=bool)
-        full = np.repeat(np.repeat(background, block, axis=0), block, axis=1)
-        return full[: grey.shape[0], : grey.shape[1]]
+        return _refined(background, block, np.asarray(grey), level)
+
+    def check(self, shape, *, crop) -> None:
+        """Any image may show its face against a background, or none."""
 
     def describe(self) -> dict:
         return {"method": "auto"}
+
+
+def _refined(background: np.ndarray, block: int, grey: np.ndarray, level: float) -> np.ndarray:
+    """Return the background found on blocks, its edge placed to the pixel.
+
+    Within a block of the blocks' edge, a pixel is background if it passes the same
+    grey-level test as the blocks (darker or lighter than the face by the thresholds),
+    the image smoothed by a pixel first (its noise would fray the edge).
+    """
+    from scipy import ndimage
+
+    def full(mask):
+        grown = np.repeat(np.repeat(mask, block, axis=0), block, axis=1)
+        return grown[: grey.shape[0], : grey.shape[1]]
+
+    core = full(ndimage.binary_erosion(background, border_value=1))
+    band = full(ndimage.binary_dilation(background)) & ~core
+    smooth = ndimage.gaussian_filter(grey.astype(np.float32), 1.0)
+    far = (
+        (smooth < level - BACKGROUND_CONTRAST) & (smooth < BACKGROUND_RATIO * level)
+        if level - float(np.median(grey[full(background)])) > 0
+        else (smooth > level + BACKGROUND_CONTRAST) & (1 - smooth < BACKGROUND_RATIO * (1 - level))
+    )
+    return core | (band & far)
 
 
 def face_margin(outside: np.ndarray, *, reach: float) -> np.ndarray:

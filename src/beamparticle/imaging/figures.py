@@ -61,13 +61,22 @@ def binary_figure(analysis):
     return _image_figure(analysis, ~cracks, "Binary image (cracks in black)", cmap="gray")
 
 
+#: the colour laid (half) over what is not the specimen's face
+_OUTSIDE = np.array([0.2, 0.4, 0.9])
+
+
 def skeleton_figure(analysis):
-    """The crack skeleton in red over the grey photograph."""
+    """The crack skeleton in red over the grey photograph, what is not the face in blue."""
     grey = _block(analysis.grey, np.mean)
     lines = _block(analysis.skeleton, np.max)
     picture = np.repeat(grey[..., None], 3, axis=2)
+    outside = _block(analysis.outside, np.max)
+    picture[outside] = 0.5 * picture[outside] + 0.5 * _OUTSIDE
     picture[lines] = (0.9, 0.05, 0.05)
-    return _image_figure(analysis, picture, "Crack skeleton over the image")
+    title = "Crack skeleton over the image"
+    if outside.any():
+        title += " (blue: not the face)"
+    return _image_figure(analysis, picture, title)
 
 
 def regions_figure(analysis):
@@ -78,11 +87,14 @@ def regions_figure(analysis):
     factor = math.ceil(max(analysis.grey.shape) / _MAX_DRAWN)
     labels = regions.labels[::factor, ::factor]
     picture = colours[labels]
+    outside = analysis.outside[::factor, ::factor]
+    picture[outside] = _OUTSIDE
     picture[_block(analysis.skeleton, np.max)[: labels.shape[0], : labels.shape[1]]] = 0.0
+    trust = "" if analysis.quality.trustworthy else " - NOT TRUSTWORTHY (see warnings)"
     figure = _image_figure(
         analysis,
         picture,
-        f"Closed regions: {regions.count} kept, {regions.n_border} cut by the border",
+        f"Closed regions: {regions.count} kept, {regions.n_border} cut by the border{trust}",
     )
     if 0 < regions.count <= 150:
         axes = figure.axes[0]

@@ -25,6 +25,7 @@ __all__ = [
     "ImageHeader",
     "image_header",
     "read_image",
+    "read_pixels",
     "as_grey",
     "crop_image",
     "crop_shape",
@@ -193,6 +194,17 @@ def read_image(
     :class:`~beamparticle.errors.InputError` naming the file if it is missing, empty,
     not a PNG/JPEG/TIFF, too large, unreadable, or not a single 2D image.
     """
+    return as_grey(read_pixels(path, max_pixels=max_pixels, page=page), key=str(path))
+
+
+def read_pixels(
+    path: str | Path, *, max_pixels: int = MAX_PIXELS, page: int | None = None
+) -> np.ndarray:
+    """Return the pixels of the image file `path` as decoded (its type, its channels).
+
+    Checked as :func:`read_image` checks them; for images whose channels matter (the
+    alpha of a label image).
+    """
     path = Path(path)
     key = str(path)
     if isinstance(max_pixels, bool) or not isinstance(max_pixels, int) or max_pixels < 1:
@@ -220,7 +232,7 @@ def read_image(
             pixels = _decoded(path, index)
     except Exception as error:  # the decoders raise many types; all mean unreadable
         raise _undecodable(error, key) from None
-    return as_grey(pixels, key=key)
+    return pixels
 
 
 def _decoded(path: Path, index: int) -> np.ndarray:

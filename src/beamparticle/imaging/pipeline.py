@@ -218,6 +218,7 @@ class AnalysisOptions:
         image, or if the closing disk or the threshold's window does not fit in it:
         checked before any work or any file is written.
         """
+        self.face.check(shape, crop=self.crop)
         rows, cols = crop_shape(shape, self.crop)
         radius = self.closing_radius_px
         if 2 * radius + 1 > min(rows, cols):
@@ -230,6 +231,31 @@ class AnalysisOptions:
             (rows, cols), pixel_size=self.pixel_size, crack_width=self.crack_width
         )
         return rows, cols
+
+    def small_defaults(self) -> tuple[str, ...]:
+        """Return a warning for each size left at its default that is under 2 px here.
+
+        The defaults are SI sizes for photographs of concrete faces; at a coarse pixel
+        (a wall photographed whole) a default of a fraction of a pixel does nothing:
+        the warning says so and how to give it in pixels.
+        """
+        fields = type(self).__dataclass_fields__
+        warnings = []
+        for name, power in SIZES:
+            value = getattr(self, name)
+            if value is None or value != fields[name].default or value == 0:
+                continue
+            px = self.pixels(name, power=power)
+            smallest = 2.0**power  # 2 px, or an area of 2 x 2 px
+            if px < smallest:
+                unit = "px" if power == 1 else "px2"
+                option = "--" + name.replace("_", "-")
+                warnings.append(
+                    f"{option} {describe_size(value, power=power)} (the default) is "
+                    f"{px:.2g} {unit} at {self.pixel_size:g} m per pixel: it does little or "
+                    f"nothing; give it in pixels (e.g. {option} {smallest:g}{unit})"
+                )
+        return tuple(warnings)
 
     def describe(self) -> dict:
         """Return the options as recorded in ``summary.json`` (sizes in px and SI units)."""
@@ -299,7 +325,8 @@ class CrackAnalysis:
     message : str or None
         why there are no statistics (no region, too few), or None.
     warnings : tuple of str
-        why the results may not be trusted: the network quality's warnings, and a
+        why the results may not be trusted: defaults under 2 px at this pixel size
+        (:meth:`AnalysisOptions.small_defaults`), the network quality's issues, and a
         Weibull law rejected by the Kolmogorov-Smirnov test at :data:`KS_LEVEL`.
     timings : dict of str to float
         wall time of each stage (s).
@@ -576,7 +603,7 @@ def analyze_cracks(
     weibull, distribution, message = _statistics(regions, cracks, options, rng)
     done("statistics")
     task.close()
-    warnings = list(quality.warnings)
+    warnings = [*options.small_defaults(), *quality.warnings]
     if weibull is not None and weibull.ks_pvalue < KS_LEVEL:
         warnings.append(
             f"the Kolmogorov-Smirnov test rejects the Weibull law at {KS_LEVEL:.0%} "

@@ -331,12 +331,23 @@ class Ridges:
             np.maximum(floor, TEXTURE_RATIO * texture / ratio, out=floor)
         lines = apply_hysteresis_threshold(strength / floor, 1.0, ratio)
         darkest = ndimage.minimum_filter(flat, self._window(scales), mode="mirror")
-        window = round(self._texture_px(pixel_size))
         return Segmentation(
             lines=lines,
             cracks=lines & (flat <= (1 + darkest) / 2),
-            dark=flat < (1 - self.high_contrast) * texture_level(flat, window=window),
+            dark=self._dark(flat, pixel_size=pixel_size),
         )
+
+    def _dark(self, flat: np.ndarray, *, pixel_size: float) -> np.ndarray:
+        window = round(self._texture_px(pixel_size))
+        return flat < (1 - self.high_contrast) * texture_level(flat, window=window)
+
+    def dark_pixels(
+        self, surface: np.ndarray, *, pixel_size: float, crack_width: tuple[Size, Size]
+    ) -> np.ndarray:
+        """Return the dark pixels of `surface` (see :meth:`segment`), without the filter."""
+        grey = surface.astype(np.float32)
+        background = self.background(grey, pixel_size=pixel_size, crack_width=crack_width)
+        return self._dark(grey / background, pixel_size=pixel_size)
 
     def describe(self, *, pixel_size: float, crack_width: tuple[Size, Size]) -> dict:
         return {

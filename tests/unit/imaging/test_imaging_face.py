@@ -45,6 +45,9 @@ def test_a_mask_is_cropped_with_the_image_and_checked():
     assert outside[10:].all() and not outside[:10].any()
     with pytest.raises(InputError, match="face: expected a face mask of the image's size"):
         face.outside(np.zeros((20, 30)), pixel_size=PIXEL, crack_width=WIDTHS, crop=None)
+    with pytest.raises(InputError, match="face: expected a face mask of the image's size"):
+        face.check((20, 30), crop=None)
+    face.check((40, 60), crop=(10, 20, 40, 40))
     with pytest.raises(InputError, match="face: expected a mask with some face"):
         FaceMask(np.zeros((5, 5), dtype=bool))
     assert (

@@ -191,3 +191,16 @@ def test_save_without_regions(tmp_path):
     result.save(tmp_path, figures=True)
     assert (tmp_path / "regions.csv").read_text().count("\n") == 1
     assert (tmp_path / "radius_histogram.png").stat().st_size > 0
+
+
+def test_a_default_under_two_pixels_is_a_warning():
+    from beamparticle.imaging import AnalysisOptions, Pixels
+
+    assert AnalysisOptions(pixel_size=50e-6).small_defaults() == ()
+    coarse = AnalysisOptions(pixel_size=5e-4)  # a wall photographed whole
+    warned = "\n".join(coarse.small_defaults())
+    assert "--spur-length 0.0003 m (the default) is 0.6 px" in warned
+    assert "--speck-area" in warned and "e.g. --speck-area 4px2" in warned
+    assert "--min-crack-length" not in warned  # 6 px: it works
+    given = AnalysisOptions(pixel_size=5e-4, spur_length=Pixels(2), speck_area=Pixels(4))
+    assert not any(w.startswith(("--spur-length", "--speck-area")) for w in given.small_defaults())
