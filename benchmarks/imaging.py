@@ -5,6 +5,7 @@ Run by hand:
     .venv/bin/python benchmarks/imaging.py                     # 1000², 2000², 4000² px
     .venv/bin/python benchmarks/imaging.py --quick             # 1000² px only
     .venv/bin/python benchmarks/imaging.py --methods ridges,otsu,sauvola
+    .venv/bin/python benchmarks/imaging.py --photograph        # the 20 Mpx real photograph
 
 For each size it draws a photograph-like surface at 50 µm per pixel
 (:func:`~beamparticle.imaging.synthetic.draw_photograph` with the default
@@ -17,6 +18,12 @@ figures). Timings on a shared machine are noisy: each total is also given in CPU
 in the same run (a Gaussian filter, sigma 2 px, of the same image, which scales with
 the pixel count like the analysis should), and with the load average before and
 after. The target: a 4000 x 4000 px photograph analysed in under 20 s.
+
+``--photograph`` times the whole ``beamparticle analyze-image`` command (reading,
+analysis, tables and figures) on a real 20 Mpx photograph (tests/data/real/
+slag_IMG0062.jpg, 5472 x 3648 px at 15 µm) in a process of its own, with the process's
+peak memory; the baseline is a Gaussian filter of the same image in this process. The
+targets: under 60 s and 2 GB.
 """
 
 from __future__ import annotations
@@ -36,6 +43,10 @@ from beamparticle.imaging.synthetic import draw_photograph, voronoi_tessellation
 PIXEL_SIZE = 50e-6
 CELL_SPACING = 4e-3  # Poisson-disk seed distance (m): cells of about 5 mm
 TARGET_S = 20.0
+PHOTOGRAPH = Path(__file__).resolve().parents[1] / "tests" / "data" / "real" / "slag_IMG0062.jpg"
+PHOTOGRAPH_PIXEL = 15e-6
+PHOTOGRAPH_TARGET_S = 60.0
+PHOTOGRAPH_TARGET_GB = 2.0
 METHODS = {"ridges": Ridges, "otsu": Otsu, "sauvola": Sauvola}
 
 
@@ -115,9 +126,53 @@ def run(side: int, directory: Path, rng, methods: list[str]) -> dict:
     return {"side": side, "base": base, **{name: t["wall"] for name, t in totals.items()}}
 
 
+def photograph_run(path: Path = PHOTOGRAPH, pixel: float = PHOTOGRAPH_PIXEL) -> dict:
+    """Time the analyze-image command on a real photograph, in a process of its own."""
+    import resource
+    import subprocess
+
+    grey = read_image(path)
+    base = baseline(grey)
+    print(
+        f"\n{path.name}: {grey.shape[1]} x {grey.shape[0]} px ({grey.size / 1e6:.1f} Mpx) at "
+        f"{pixel:g} m; baseline (Gaussian filter) {base:.3f} s; load average {load()}"
+    )
+    command = Path(sys.executable).with_name("beamparticle")
+    with tempfile.TemporaryDirectory() as out:
+        start = time.perf_counter()
+        done = subprocess.run(
+            [str(command), "analyze-image", str(path), "--pixel-size", f"{pixel:g}",
+             "--out", f"{out}/run"],
+            capture_output=True, text=True, check=False,
+        )  # fmt: skip
+        wall = time.perf_counter() - start
+        if done.returncode:
+            print(done.stderr)
+            raise SystemExit(done.returncode)
+        import json
+
+        summary = json.loads(Path(out, "run", "summary.json").read_text())
+    peak_gb = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss * 1024 / 1e9
+    results = summary["results"]
+    print("  stage        seconds  ratio")
+    for stage, seconds in summary["timings_s"].items():
+        print(f"  {stage:12s} {seconds:7.2f} {seconds / base:6.1f}")
+    verdict = "ok" if wall < PHOTOGRAPH_TARGET_S and peak_gb < PHOTOGRAPH_TARGET_GB else "OVER"
+    print(
+        f"  whole command {wall:.1f} s wall ({wall / base:.0f} x baseline), peak memory "
+        f"{peak_gb:.2f} GB: {verdict} (targets {PHOTOGRAPH_TARGET_S:g} s, "
+        f"{PHOTOGRAPH_TARGET_GB:g} GB); {results['n_regions']} closed cells, trustworthy "
+        f"{results['trustworthy']}; load average after {load()}"
+    )
+    return {"wall": wall, "peak_gb": peak_gb, "base": base}
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--quick", action="store_true", help="1000 x 1000 px only")
+    parser.add_argument(
+        "--photograph", action="store_true", help="the real 20 Mpx photograph, whole command"
+    )
     parser.add_argument(
         "--methods", default="ridges", help="thresholds to time: ridges, otsu, sauvola"
     )
@@ -126,6 +181,9 @@ def main(argv: list[str] | None = None) -> int:
     unknown = sorted(set(methods) - set(METHODS))
     if unknown:
         parser.error(f"--methods: expected ridges, otsu or sauvola, got {', '.join(unknown)}")
+    if args.photograph:
+        photograph_run()
+        return 0
     sides = (1000,) if args.quick else (1000, 2000, 4000)
     rng = np.random.default_rng(2024)
     with tempfile.TemporaryDirectory() as tmp:

@@ -3,10 +3,13 @@
 As researchers do with ilastik or Trainable Weka Segmentation: a random forest
 (``sklearn.ensemble.RandomForestClassifier``) learns crack from not-crack pixels on one
 or a few labelled photographs of a surface, from multiscale features of each pixel
-(scikit-image's ``feature.multiscale_basic_features``: smoothed intensity, gradient
-magnitude and Hessian eigenvalues at scales from a crack's width to a millimetre, on
-the image with its light divided out), with the ridge filter's own measures (line
-strength over the crack widths, over the noise and texture floor). It is saved to a
+(scikit-image's ``feature.multiscale_basic_features``: gradient magnitude and Hessian
+eigenvalues at scales from a crack's width to a millimetre, on the image with its light
+divided out), with the ridge filter's own measures (line strength over the crack
+widths, over the noise and texture floor, and the grey level over the surface's
+median). The smoothed intensity is left out: a pore is as dark as a crack, and a forest
+that learnt darkness from scribbles on thin cracks called a wider crack a pore (on the
+20 Mpx slag photograph, its widest crack was missed with it, found without it). It is saved to a
 file and applied to a series of photographs of the same surface, as the
 :class:`Trained` binarisation strategy; the rest of the pipeline (cleaning, skeleton,
 regions) is the same.
@@ -133,8 +136,14 @@ class PixelFeatures:
         r0, c0 = max(rows.start - margin, 0), max(cols.start - margin, 0)
         r1, c1 = min(rows.stop + margin, height), min(cols.stop + margin, width)
         low, high = self.scales_px(pixel_size)
+        # no smoothed intensity: a pore is as dark as a crack, and a forest that learns
+        # darkness from scribbles calls a crack wider than those scribbled a pore
         basic = multiscale_basic_features(
-            context.flat[r0:r1, c0:c1], sigma_min=low, sigma_max=high, num_sigma=self.num_sigma
+            context.flat[r0:r1, c0:c1],
+            intensity=False,
+            sigma_min=low,
+            sigma_max=high,
+            num_sigma=self.num_sigma,
         )
         inner = basic[rows.start - r0 : rows.stop - r0, cols.start - c0 : cols.stop - c0]
         return np.concatenate([inner.astype(np.float32), context.own[rows, cols]], axis=-1)
