@@ -122,6 +122,44 @@ def test_voids_alone_give_no_crack():
     assert not result.skeleton.any() and result.crack_area_fraction == 0
 
 
+@pytest.mark.parametrize(
+    ("seed", "density", "diameters", "texture"),
+    [(2, 1e5, (5e-4, 3e-3), 0.15), (4, 6e4, (1e-3, 4e-3), 0.1)],
+    ids=["voids-0.5-3mm", "voids-1-4mm"],
+)
+def test_large_voids_on_a_textured_surface_close_no_cell(seed, density, diameters, texture):
+    """Voids of millimetres, many touching, outlined by the ridge filter: no cell."""
+    extent = (0.0, 0.0, 0.05, 0.04)  # 1000 x 800 px
+    cells = _cells([shapely.box(*extent)], extent)
+    look = dataclasses.replace(
+        LOOK, void_density=density, void_diameter=diameters, texture_contrast=texture
+    )
+    drawn = draw_photograph(cells, pixel_size=PIXEL, look=look, rng=np.random.default_rng(seed))
+    assert len(drawn.voids) > 100
+    result = analyze_cracks(drawn.image, AnalysisOptions(pixel_size=PIXEL, ks_samples=0))
+    assert result.regions.count == 0
+
+
+@pytest.mark.parametrize(
+    ("seed", "widths", "spacing"),
+    [(2, (1e-3, 2e-3), 12e-3), (4, (1.5e-3, 3e-3), 14e-3)],
+    ids=["cracks-1-2mm", "cracks-1.5-3mm"],
+)
+def test_cracks_wider_than_the_widest_expected_still_give_their_cells(seed, widths, spacing):
+    """Mud-like cracks of 20 to 60 px (the default widest is 10 px): one centreline each."""
+    rng = np.random.default_rng(seed)
+    side = 1200 * PIXEL
+    cells = voronoi_tessellation((0.0, 0.0, side, side), min_distance=spacing, rng=rng)
+    look = dataclasses.replace(
+        LOOK, crack_width=widths, gap_fraction=0.0, void_density=1e4, texture_contrast=0.12
+    )
+    drawn = draw_photograph(cells, pixel_size=PIXEL, look=look, rng=rng)
+    result = analyze_cracks(drawn.image, AnalysisOptions(pixel_size=PIXEL, ks_samples=0))
+    true_radii = cells.equivalent_radii[cells.interior]
+    assert result.regions.count == true_radii.size
+    assert abs(result.regions.equivalent_radius.mean() / true_radii.mean() - 1) < 0.05
+
+
 @pytest.mark.parametrize("contrast", [0.1, 0.2])
 def test_texture_alone_gives_no_cell(contrast):
     cells = _cells([shapely.box(*EXTENT)], EXTENT)

@@ -255,25 +255,29 @@ def fill_enclosed(
     """Return `lines` with the holes that belong to a crack or a void filled.
 
     A hole (a 4-connected part of the surface enclosed by the 8-connected line mask)
-    is filled if it has at most `max_area` px, if it is no wider than `max_width` px
+    is filled if it has at most `max_area` px, or if it is no wider than `max_width` px
     (twice its largest distance to the mask, less a pixel: the inside of a crack wider
-    than the filter's scales, between the two edges it found), or if most of its
-    pixels are `dark` (the inside of a void, or of a wide crack). A cell between
-    cracks is wider and not dark.
+    than the filter's scales, between the two edges it found). Any part of the surface,
+    enclosed or reaching the border, is filled if most of its pixels are `dark` (the
+    inside of a void, or of a network of cracks wider than the filter's scales, which
+    runs out of the image). A cell between cracks is wider and not dark.
     """
     from scipy import ndimage
 
-    holes = ndimage.binary_fill_holes(lines) & ~lines
-    labels, count = ndimage.label(holes)
+    surface = ~lines
+    labels, count = ndimage.label(surface)
     if count == 0:
         return lines.copy()
-    which = labels[holes]
+    which = labels[surface]
     area = np.bincount(which, minlength=count + 1)
-    darkness = np.bincount(which, weights=dark[holes], minlength=count + 1) / np.maximum(area, 1)
-    fill = (area <= max_area) | (darkness > 0.5)
+    darkness = np.bincount(which, weights=dark[surface], minlength=count + 1) / np.maximum(area, 1)
+    border = np.unique(np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]]))
+    enclosed = np.ones(count + 1, dtype=bool)
+    enclosed[border] = False
+    fill = (enclosed & (area <= max_area)) | (darkness > 0.5)
     fill[0] = False
-    undecided = ~fill
-    undecided[0] = False
+    enclosed[0] = False
+    undecided = enclosed & ~fill
     if undecided.any():
         fill |= undecided & (2 * widest_inside(undecided[labels], labels, count) - 1 <= max_width)
     return lines | fill[labels]
@@ -340,6 +344,21 @@ def _block_majority(mask: np.ndarray, block: int) -> np.ndarray:
     return blocks.sum(axis=(1, 3), dtype=np.int32) * 2 > block * block
 
 
+def _extents(labels: np.ndarray) -> np.ndarray:
+    """Return the bounding-box diagonal (px) of each label 1.. of `labels`."""
+    from scipy import ndimage
+
+    sides = np.array(
+        [
+            (box[0].stop - box[0].start, box[1].stop - box[1].start)
+            for box in ndimage.find_objects(labels)
+        ]
+        or np.zeros((0, 2)),
+        dtype=float,
+    ).reshape(-1, 2)
+    return np.hypot(sides[:, 0], sides[:, 1])
+
+
 @dataclass(frozen=True)
 class Fragments:
     """What :func:`remove_short` kept of a line mask, and what it dropped.
@@ -371,30 +390,32 @@ def remove_short(lines: np.ndarray, *, thick: np.ndarray, min_length: float) -> 
 
     The 8-connected parts of `lines` outside the `thick` parts are measured by the
     diagonal of their bounding box (a crack's extent, whatever its wiggles; a ring or
-    a curled fragment spans little); those shorter than `min_length` are removed. The
-    thick parts are kept where they touch a part kept (a crack through a void), so
-    that the skeleton keeps the crack's path.
+    a curled fragment spans little); those shorter than `min_length` are removed. A
+    thick part that is not compact (:func:`shape_measures`: less than
+    :data:`VOID_FILL` of its ellipse filled, or more eccentric than
+    :data:`VOID_ECCENTRICITY`) and spans at least `min_length` is a crack wider than
+    the widest expected (a mud crack), kept as line; the other thick parts are voids,
+    kept where they touch a part kept (a crack through a void), so that the skeleton
+    keeps the crack's path.
     """
     from scipy import ndimage
 
     eight = np.ones((3, 3), dtype=bool)
-    thin = lines & ~thick
+    blobs, n_blobs = ndimage.label(thick, structure=eight)
+    _, eccentricity, fill = shape_measures(blobs)
+    wide_crack = np.zeros(n_blobs + 1, dtype=bool)
+    wide_crack[1:] = (_extents(blobs) >= min_length) & (
+        (fill[1:] < VOID_FILL) | (eccentricity[1:] > VOID_ECCENTRICITY)
+    )
+    # a wide crack's thick stretches belong to it: its thin stretches are measured with them
+    thin = (lines & ~thick) | wide_crack[blobs]
     labels, count = ndimage.label(thin, structure=eight)
-    sides = np.array(
-        [
-            (box[0].stop - box[0].start, box[1].stop - box[1].start)
-            for box in ndimage.find_objects(labels)
-        ]
-        or np.zeros((0, 2)),
-        dtype=float,
-    ).reshape(-1, 2)
-    extent = np.hypot(sides[:, 0], sides[:, 1])
+    extent = _extents(labels)
     long = np.zeros(count + 1, dtype=bool)
     long[1:] = extent >= min_length
-    kept = long[labels]
-    blobs, n_blobs = ndimage.label(thick, structure=eight)
+    cracks = long[labels]
     touched = np.zeros(n_blobs + 1, dtype=bool)
-    touched[blobs[ndimage.binary_dilation(kept, structure=eight)]] = True
+    touched[blobs[ndimage.binary_dilation(cracks, structure=eight)]] = True
     touched[0] = False
-    voids = touched[blobs]
-    return Fragments(lines=kept | voids, thick=voids, removed_extent=extent[~long[1:]])
+    voids = touched[blobs] & ~wide_crack[blobs]
+    return Fragments(lines=cracks | voids, thick=voids, removed_extent=extent[~long[1:]])

@@ -570,6 +570,7 @@ def analyze_cracks(
         min_area=options.pixels("min_region_area", power=2),
         min_width=widest,
         outside=margin if outside.any() else None,
+        dark=segmentation.dark,
     )
     cracks = _on_lines(cracks, closed, skeleton)
     done("regions")

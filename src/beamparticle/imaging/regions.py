@@ -118,6 +118,7 @@ def measure_regions(
     min_area: float,
     min_width: float = 0.0,
     outside: np.ndarray | None = None,
+    dark: np.ndarray | None = None,
 ) -> Regions:
     """Return the regions enclosed by the one-pixel crack `skeleton`, measured in SI units.
 
@@ -125,7 +126,8 @@ def measure_regions(
     by them: their size is unknown) are dropped, and so are regions of fewer than
     `min_area` pixels or no wider than `min_width` px (twice their largest distance to
     the skeleton, less a pixel: a loop the skeleton makes around a kink or a pore of
-    a crack, no cell).
+    a crack, no cell), and regions most of whose pixels are `dark` (a void, or the inside
+    of a wide crack, that the skeleton outlines).
 
     Parameters
     ----------
@@ -139,6 +141,8 @@ def measure_regions(
         regions at most this wide (px) are dropped with the small ones.
     outside : ndarray, optional
         ``(rows, cols)`` boolean mask of the pixels that are not the face.
+    dark : ndarray, optional
+        ``(rows, cols)`` boolean mask of the pixels darker than the surface.
     """
     from skimage.measure import regionprops_table
 
@@ -153,6 +157,10 @@ def measure_regions(
     pixel_area = np.bincount(inner.ravel(), minlength=n_labels + 1) + shares
     pixel_area[0] = 0.0
     small = (pixel_area < min_area) & ~on_border
+    if dark is not None and n_labels:
+        surface = inner > 0
+        darkness = np.bincount(inner[surface], weights=dark[surface], minlength=n_labels + 1)
+        small |= (darkness > 0.5 * np.maximum(pixel_area - shares, 1)) & ~on_border
     candidate = ~on_border & ~small
     candidate[0] = False
     if min_width > 0 and candidate.any():

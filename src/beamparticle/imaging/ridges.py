@@ -313,7 +313,8 @@ class Ridges:
         The crack pixels are the pixels of the line mask darker than half-way from the
         background to the darkest pixel within the closing's window (the crack's full
         width at half depth); the dark pixels, those darker than the surface's median
-        (over blocks of `texture_window`) by the contrast that starts a crack.
+        grey level (over blocks of twice `texture_window`) by the contrast that starts a
+        crack.
         """
         from scipy import ndimage
         from skimage.filters import apply_hysteresis_threshold
@@ -334,20 +335,21 @@ class Ridges:
         return Segmentation(
             lines=lines,
             cracks=lines & (flat <= (1 + darkest) / 2),
-            dark=self._dark(flat, pixel_size=pixel_size),
+            dark=self._dark(grey, pixel_size=pixel_size),
         )
 
-    def _dark(self, flat: np.ndarray, *, pixel_size: float) -> np.ndarray:
-        window = round(self._texture_px(pixel_size))
-        return flat < (1 - self.high_contrast) * texture_level(flat, window=window)
+    def _dark(self, grey: np.ndarray, *, pixel_size: float) -> np.ndarray:
+        # against the median grey level over blocks of twice the texture window: a void or
+        # a crack wider than the closing's window is removed from neither the closing's
+        # background nor a smaller block's median, and would not be dark against them
+        window = round(2 * self._texture_px(pixel_size))
+        return grey < (1 - self.high_contrast) * texture_level(grey, window=window)
 
     def dark_pixels(
         self, surface: np.ndarray, *, pixel_size: float, crack_width: tuple[Size, Size]
     ) -> np.ndarray:
         """Return the dark pixels of `surface` (see :meth:`segment`), without the filter."""
-        grey = surface.astype(np.float32)
-        background = self.background(grey, pixel_size=pixel_size, crack_width=crack_width)
-        return self._dark(grey / background, pixel_size=pixel_size)
+        return self._dark(surface.astype(np.float32), pixel_size=pixel_size)
 
     def describe(self, *, pixel_size: float, crack_width: tuple[Size, Size]) -> dict:
         return {

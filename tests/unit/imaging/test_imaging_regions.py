@@ -87,3 +87,16 @@ def test_boundary_share_counts_the_lines_between_two_regions():
     assert regions.boundary_share == pytest.approx((loop - 4) / (loop + 11))
     empty = measure_regions(np.zeros((20, 20), dtype=bool), pixel_size=1.0, min_area=1)
     assert empty.boundary_share == 1.0
+
+
+def test_a_region_mostly_dark_is_a_void_not_a_cell():
+    """The skeleton outlining a void (its ring closed by a bridge) encloses no cell."""
+    lines = np.zeros((60, 120), dtype=bool)
+    lines[10, 10:110] = lines[50, 10:110] = True
+    lines[10:51, 10] = lines[10:51, 60] = lines[10:51, 110] = True  # two squares
+    dark = np.zeros_like(lines)
+    dark[12:49, 12:59] = True  # the left one is a void's inside
+    regions = measure_regions(lines, pixel_size=1e-4, min_area=10, dark=dark)
+    assert regions.count == 1 and regions.centroid_x[0] > 6e-3  # the right one
+    assert regions.n_small == 1
+    assert measure_regions(lines, pixel_size=1e-4, min_area=10).count == 2
