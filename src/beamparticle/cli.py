@@ -107,7 +107,7 @@ def run(
     mazars_bending, mazars_uniaxial, surface_cracking, three_point_bending,
     uniaxial_tension. The run directory appears whole or not at all.
     """
-    from beamparticle.study import SizeLimits, load_study, run_study
+    from beamparticle import api
 
     configure_logging(verbose)
     if seed is not None and seed < 0:
@@ -117,26 +117,25 @@ def run(
             fail(f"{name}: expected a positive integer, got {value}")
     target = None
     try:
-        config = load_study(study_file, overrides={"seed": seed} if seed is not None else None)
+        config = api.load(study_file, {"seed": seed} if seed is not None else None)
         target = out or _default_out(config.study, study_file)
-        with RichProgress() as progress:
-            outcome = run_study(
-                config,
-                target,
-                quick=quick,
-                overwrite=overwrite,
-                progress=progress,
-                limits=SizeLimits(max_cells=max_cells, max_elements=max_elements),
-                inputs=(study_file,),
-            )
+        outcome = api.run(
+            config,
+            target,
+            quick=quick,
+            overwrite=overwrite,
+            max_cells=max_cells,
+            max_elements=max_elements,
+            inputs=(study_file,),
+        )
     except InputError as error:
         # a refused --out is named alone: the study file is not at fault
         fail(str(error) if error.key == str(target) else _in_file(study_file, error))
     except ComputationError as error:
         typer.echo(f"error: {_in_file(study_file, error)} (nothing was written)", err=True)
         raise typer.Exit(EXIT_COMPUTATION_ERROR) from None
-    results = outcome.summary["results"]
-    typer.echo(f"{config.study}: results in {outcome.directory}")
+    results = outcome.results
+    typer.echo(f"{config.study}: results in {outcome.path}")
     for key, value in results.items():
         if isinstance(value, (int, float, str)) or value is None:
             typer.echo(

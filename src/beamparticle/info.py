@@ -60,7 +60,7 @@ def source_digest() -> str:
 def versions() -> dict[str, str | None]:
     """Return the versions of beamparticle (and the digest of its source), Python and each
     dependency (None if absent)."""
-    from beamparticle import __version__
+    from beamparticle.version import __version__
 
     found = {
         "beamparticle": __version__,
@@ -74,6 +74,6 @@ def versions() -> dict[str, str | None]:
 
 def version_line() -> str:
     """Return the line ``beamparticle --version`` prints: the package and its version."""
-    from beamparticle import __version__
+    from beamparticle.version import __version__
 
     return f"beamparticle {__version__}"

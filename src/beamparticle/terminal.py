@@ -45,9 +45,9 @@ class RichProgress:
     """Progress bars drawn with rich on standard error (the library's Progress protocol).
 
     A task with a total shows a bar, the share done and the time left; without one, the
-    time spent and its status fields. When standard error is not a terminal (a batch
-    job), no bar is drawn: one line is printed when a task starts and one when it ends,
-    with its time and last status.
+    time spent and its status fields, in a terminal and in a Jupyter notebook. When
+    standard error is neither (a batch job), no bar is drawn: one line is printed when
+    a task starts and one when it ends, with its time and last status.
     """
 
     def __init__(self) -> None:
@@ -62,7 +62,8 @@ class RichProgress:
         )
 
         self._console = Console(stderr=True)
-        self._live = self._console.is_terminal
+        # a terminal, or a Jupyter notebook (rich draws its bars there too)
+        self._live = self._console.is_terminal or self._console.is_jupyter
         self._progress = Progress(
             TextColumn("[bold]{task.description}"),
             BarColumn(),

@@ -16,6 +16,7 @@ PACKAGE = Path(__file__).resolve().parents[2] / "src" / "beamparticle"
 #: (layer name, module prefixes), top first; the longest matching prefix places a module
 LAYERS = (
     ("commands", ("beamparticle.cli", "beamparticle.commands")),
+    ("api", ("beamparticle.api", "beamparticle")),
     ("terminal", ("beamparticle.terminal",)),
     ("campaigns", ("beamparticle.campaigns",)),
     ("studies", ("beamparticle.studies",)),
@@ -40,7 +41,7 @@ LAYERS = (
             "beamparticle.progress",
             "beamparticle.stopping",
             "beamparticle.info",
-            "beamparticle",
+            "beamparticle.version",
         ),
     ),
 )
@@ -94,7 +95,7 @@ def upward_edges(graph, module: str) -> list[str]:
         f"{module} ({LAYERS[layer_of(module)][0]}) imports {target} "
         f"({LAYERS[layer_of(target)][0]})"
         for target in sorted(graph[module])
-        if layer_of(target) < layer_of(module) and target != "beamparticle"
+        if layer_of(target) < layer_of(module)
     ]
 
 

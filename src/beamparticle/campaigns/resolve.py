@@ -23,7 +23,6 @@ from typing import Any
 
 from pydantic import BaseModel, ValidationError
 
-from beamparticle import __version__
 from beamparticle.campaigns.overrides import apply_overrides, dotted_overrides, section_present
 from beamparticle.campaigns.realization import config_as_run
 from beamparticle.campaigns.schema import MODELS_KEY, CampaignFile
@@ -31,6 +30,7 @@ from beamparticle.errors import InputError
 from beamparticle.info import source_digest
 from beamparticle.sections import format_validation_error
 from beamparticle.study import load_study, parse_study
+from beamparticle.version import __version__
 
 __all__ = ["ModelSetup", "Campaign", "load_campaign", "read_toml"]
 

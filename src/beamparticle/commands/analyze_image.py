@@ -291,20 +291,15 @@ def analyze_image(
     verbose: Annotated[bool, typer.Option("--verbose", "-v", help="log the stages")] = False,
 ) -> None:
     """Measure the regions enclosed by cracks in IMAGE and fit a Weibull law to their radii."""
-    import numpy as np
-
-    from beamparticle.imaging.io import read_image
-    from beamparticle.imaging.pipeline import DEFAULT_PIXEL_SIZE, AnalysisOptions, analyze_cracks
+    from beamparticle import api
+    from beamparticle.imaging.pipeline import DEFAULT_PIXEL_SIZE, AnalysisOptions
     from beamparticle.imaging.statistics import Bootstrap, ObservedInformation
     from beamparticle.imaging.units import parse_size
-    from beamparticle.io import RunDirectory
-    from beamparticle.terminal import RichProgress
 
     logging.basicConfig(
         level=logging.INFO if verbose else logging.WARNING,
         format="%(levelname)s %(name)s: %(message)s",
     )
-    started = time.perf_counter()
     sizes = {
         "speck_area": speck_area,
         "hole_area": hole_area,
@@ -359,42 +354,32 @@ def analyze_image(
             ),
             ks_samples=ks_samples,
         )
-        grey = read_image(image, max_pixels=max_pixels, page=page)
-        # the crop and the sizes against the image, before anything is created
-        options.check_image(grey.shape)
-        target = out or _default_out(image)
-        inputs = tuple(path for path in (image, segmenter, _face_file(face)) if path is not None)
-        with RunDirectory.create(target, overwrite=overwrite, inputs=inputs) as run_dir:
-            if pixel_size is None:
-                typer.echo(
-                    f"note: --pixel-size not given: assuming {DEFAULT_PIXEL_SIZE:g} m per "
-                    "pixel (the reference study's camera); every size in m depends on it",
-                    err=True,
-                )
-            with RichProgress() as progress:
-                analysis = analyze_cracks(
-                    grey, options, rng=np.random.default_rng(seed), progress=progress
-                )
-            analysis.save(
-                run_dir.staging,
-                figures=figures,
-                metadata={
-                    "command": "analyze-image",
-                    "image": str(image.absolute()),
-                    "page": page,
-                    "pixel_size_given": pixel_size is not None,
-                    "seed": seed,
-                    "wall_time_s": time.perf_counter() - started,
-                },
-            )
+        analysis = api.analyze_image(
+            image,
+            out or _default_out(image),
+            options=options,
+            overwrite=overwrite,
+            seed=seed,
+            figures=figures,
+            max_pixels=max_pixels,
+            page=page,
+            inputs=tuple(path for path in (segmenter, _face_file(face)) if path is not None),
+            metadata={"pixel_size_given": pixel_size is not None},
+        )
     except InputError as error:
         key = _option_name(error.key)
         fail(f"{key}: {error.detail}" if key else str(error))
-    results = analysis.results()
-    typer.echo(f"analyze-image: results in {run_dir.final}")
-    if analysis.message:
-        typer.echo(f"  note: {analysis.message}")
-    for warning in analysis.warnings:
+    results = analysis.results
+    typer.echo(f"analyze-image: results in {analysis.path}")
+    if pixel_size is None:
+        typer.echo(
+            f"note: --pixel-size not given: assuming {DEFAULT_PIXEL_SIZE:g} m per pixel (the "
+            "reference study's camera); every size in m depends on it",
+            err=True,
+        )
+    if results["message"]:
+        typer.echo(f"  note: {results['message']}")
+    for warning in results["warnings"]:
         typer.echo(f"warning: {warning}", err=True)
     for name in _PRINTED:
         value = results[name]

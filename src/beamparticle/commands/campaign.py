@@ -14,7 +14,6 @@ from beamparticle.errors import ComputationError, InputError
 from beamparticle.terminal import (
     EXIT_COMPUTATION_ERROR,
     Interrupted,
-    RichProgress,
     configure_logging,
     fail,
 )
@@ -74,10 +73,8 @@ def campaign(
     """Run the Monte Carlo campaign of CAMPAIGN_FILE: cases x realizations, calibration."""
     import distributed  # noqa: F401  (configures its loggers on import: quieten them after)
 
-    from beamparticle.campaigns.cluster import check_scheduler_address, check_workers
-    from beamparticle.campaigns.resolve import load_campaign
+    from beamparticle import api
     from beamparticle.campaigns.resume import CAMPAIGN_FILE
-    from beamparticle.campaigns.runner import ClusterOptions, run_campaign
 
     configure_logging(verbose)
     # dask logs every worker start and stop at INFO, and its errors with tracebacks (a
@@ -92,19 +89,16 @@ def campaign(
         fail("--workers: not with --scheduler (the scheduler's workers run the campaign)")
     target = out or _default_out(campaign_file)
     try:
-        check_workers(workers)
-        if scheduler is not None:
-            check_scheduler_address(scheduler)
-        resolved = load_campaign(campaign_file, quick=quick)
-        with RichProgress() as progress:
-            outcome = run_campaign(
-                resolved,
-                target,
-                resume=resume,
-                cluster=ClusterOptions(workers=workers, scheduler=scheduler),
-                progress=progress,
-                on_group=lambda group: typer.echo(_group_line(group)),
-            )
+        run = api.campaign(
+            campaign_file,
+            target,
+            resume=resume,
+            workers=workers,
+            scheduler=scheduler,
+            quick=quick,
+            on_group=lambda group: typer.echo(_group_line(group)),
+        )
+        outcome = run.outcome
     except InputError as error:
         fail(str(error))
     except ComputationError as error:
@@ -131,5 +125,6 @@ def campaign(
         values = ", ".join(f"{k} = {v:.6g}" for k, v in calibration.updates.items())
         state = "converged" if calibration.converged else "NOT converged"
         typer.echo(f"  calibration of {calibration.model}: {values} ({state})")
-    if resolved.file.report is not None:
-        typer.echo(f"  report: {outcome.directory / resolved.file.report.file}")
+    report = run.summary.get("settings", {}).get("report")
+    if isinstance(report, dict) and report.get("file"):
+        typer.echo(f"  report: {outcome.directory / report['file']}")

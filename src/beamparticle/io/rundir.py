@@ -331,7 +331,7 @@ class RunDirectory:
         The target is checked again first (a file may have been added to it while the
         run computed): a refusal removes nothing of it.
         """
-        from beamparticle import __version__
+        from beamparticle.version import __version__
 
         (self.staging / MARKER).write_text(
             json.dumps(
